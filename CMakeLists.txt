@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.25)
+project(mrloc VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Offline multi-robot collaborative localization pipeline")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MRLOC_BUILD_TESTS "Build the unit and CLI tests" ON)
+option(MRLOC_BUILD_BENCH "Build the Google Benchmark programs in bench/" ON)
+option(MRLOC_WERROR "Treat the project's own warnings as errors" OFF)
+
+# Dependencies: Debian 12 packages (scripts/install-deps.sh). Link through imported targets only,
+# so that third-party headers are system includes and do not warn.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(CLI11 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+
+# Warnings for the project's own targets. -Wno-restrict: GCC 12 reports false positives on
+# std::string concatenation at -O3 (GCC bug 105329).
+add_library(mrloc_warnings INTERFACE)
+target_compile_options(mrloc_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                       -Wno-sign-conversion -Wno-restrict $<$<BOOL:${MRLOC_WERROR}>:-Werror>)
+
+add_subdirectory(estimate)
+add_subdirectory(calib)
+add_subdirectory(detect)
+add_subdirectory(evaluate)
+add_subdirectory(datasets)
+add_subdirectory(pipeline)
+
+if(MRLOC_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+if(MRLOC_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

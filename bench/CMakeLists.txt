@@ -1,0 +1,3 @@
+# Google Benchmark programs: speed targets live here, never in unit tests.
+add_executable(bench_io bench_io.cpp)
+target_link_libraries(bench_io PRIVATE mrloc::pipeline benchmark::benchmark_main mrloc_warnings)

@@ -1,0 +1,35 @@
+// Readers and writers for the measurement set (interfaces.md §2) and pose files (§3): the
+// estimates file and truth.csv share the header k,robot,x,y,z,qw,qx,qy,qz.
+//
+// Readers reject, as InputError "FILE:LINE: what": a missing file, a wrong header, a non-number,
+// NaN or inf, a quaternion or bearing whose norm is off 1 by more than 1e-6 (then normalised),
+// a negative distance, an unknown type, a cell filled that the row's type does not use, a robot
+// not in initial.csv, a step out of order, a duplicate row, and a robot missing an inter-time
+// row at some step. Writers write each file atomically.
+#pragma once
+
+#include <filesystem>
+
+#include "estimate/graph/measurement_set.h"
+
+namespace mrloc {
+
+// Tolerance on ‖q‖ and ‖τ‖ before normalisation.
+inline constexpr double kUnitNormTolerance = 1e-6;
+
+// Reads DIR/{initial,inter_time,inter_robot}.csv and, when present, truth.csv and meta.yaml.
+MeasurementSet ReadMeasurementSet(const std::filesystem::path& dir);
+// Writes every part of `set` that is present into `dir` (created if missing).
+void WriteMeasurementSet(const std::filesystem::path& dir, const MeasurementSet& set);
+
+// Reads an estimates file or truth.csv. Rows must be in non-decreasing k with no duplicate
+// (k, robot).
+PoseTable ReadPoseTable(const std::filesystem::path& path);
+// Writes `poses` sorted by (k, robot), quaternions with qw >= 0.
+void WritePoseTable(const std::filesystem::path& path, const PoseTable& poses);
+std::string FormatPoseTable(const PoseTable& poses);
+
+// The inter_robot.csv text for `rows` (exposed for tests and tools).
+std::string FormatInterRobot(const std::vector<InterRobotRow>& rows);
+
+}  // namespace mrloc

@@ -1,0 +1,40 @@
+#include "estimate/estimator.h"
+
+#include "estimate/common/check.h"
+
+namespace mrloc {
+
+std::string_view ToString(Termination t) {
+  switch (t) {
+    case Termination::kNotIterative: return "not_iterative";
+    case Termination::kGradientTolerance: return "gradient_tolerance";
+    case Termination::kMaxIterations: return "max_iterations";
+    case Termination::kNoProgress: return "no_progress";
+  }
+  return "unknown";
+}
+
+RunResult RunEstimator(Estimator& estimator, const MeasurementSet& set,
+                       const StepProgress& progress) {
+  RunResult result;
+  const auto steps = set.RowsByStep();
+  const int K = static_cast<int>(steps.size()) - 1;
+  estimator.Reset(set.initial);
+  result.steps.reserve(steps.size());
+  for (int k = 0; k <= K; ++k) {
+    StepOutput out = estimator.Step({k, steps[k]});
+    MRLOC_CHECK(out.T_0i.size() == set.initial.size(),
+                estimator.Name() << " returned " << out.T_0i.size() << " robots at step " << k);
+    for (auto& [robot, T] : out.T_0i) {
+      MRLOC_CHECK(set.initial.count(robot), "unknown robot " << robot);
+      result.estimates.emplace_hint(result.estimates.end(), PoseId{robot, k}, T);
+    }
+    out.T_0i.clear();
+    result.steps.push_back(std::move(out));
+    if (progress) progress(k, K);
+  }
+  result.smoothed = estimator.Smoothed();
+  return result;
+}
+
+}  // namespace mrloc

@@ -1,0 +1,64 @@
+// The measurement graph G(k) of Knuth & Barooah Sec. 2: nodes are (robot, k') for k' <= k plus
+// the grounded node 0; directed, labelled edges are measurements. Plain data: the node values
+// live apart from the graph (GraphValues), so that estimators and costs share one graph type.
+#pragma once
+
+#include <vector>
+
+#include "estimate/graph/measurement_set.h"
+
+namespace mrloc {
+
+enum class EdgeKind {
+  kPrior,       // (0, i(0)): the pose from initial.csv (Assumption 1)
+  kInterTime,   // (i(k-1), i(k)): odometry
+  kInterRobot,  // (i(k), j(k)): robot i measured robot j
+};
+
+// Edge e ▷ (from, to) carrying measurement z of frame `to` relative to frame `from`.
+struct Edge {
+  PoseId from;
+  PoseId to;
+  Measurement z;
+  EdgeKind kind = EdgeKind::kInterRobot;
+};
+
+class MeasurementGraph {
+ public:
+  // Adds a node; returns its index. Adding an existing node returns the existing index.
+  int AddNode(PoseId id);
+  // Index of a node, or -1.
+  int IndexOf(PoseId id) const;
+  bool HasNode(PoseId id) const { return IndexOf(id) >= 0; }
+  // Both end nodes must exist (CHECK).
+  void AddEdge(Edge e);
+
+  const std::vector<PoseId>& nodes() const { return nodes_; }
+  const std::vector<Edge>& edges() const { return edges_; }
+  // The step of the newest nodes; -1 for an empty graph.
+  int step() const { return step_; }
+
+ private:
+  std::vector<PoseId> nodes_;
+  std::map<PoseId, int> index_;
+  std::vector<Edge> edges_;
+  int step_ = -1;
+};
+
+// Grows G(k-1) into G(k) (k = graph.step() + 1): at k = 0 the grounded node, every robot's node
+// (i, 0) and its prior edge; at every k the inter-time edges into (i, k) and the inter-robot
+// edges of step k. `rows` are the rows of step k of `set`.
+void GrowGraph(const MeasurementSet& set, const StepRows& rows, MeasurementGraph* graph);
+
+// G(k) built from scratch.
+MeasurementGraph BuildGraph(const MeasurementSet& set, int k);
+
+// Values T_0u of every node of a graph, aligned with graph.nodes(); the grounded node is Identity.
+struct GraphValues {
+  std::vector<SE3> T_0u;
+};
+
+// Dead-reckoning values for the nodes of `graph` (composition along each robot's chain).
+GraphValues DeadReckoningValues(const MeasurementSet& set, const MeasurementGraph& graph);
+
+}  // namespace mrloc

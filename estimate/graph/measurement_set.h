@@ -1,0 +1,71 @@
+// The estimators' input (interfaces.md §2) and absolute-pose tables (§3) as plain data.
+// Readers and writers live in datasets/io; estimators never read files.
+#pragma once
+
+#include <compare>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "estimate/graph/measurement.h"
+
+namespace mrloc {
+
+// Node (robot, k) of the measurement graph; robot 0 is the grounded node (frame 0).
+struct PoseId {
+  int robot = 0;
+  int k = 0;
+  // Ordered by step, then robot: the row order of every pose file.
+  friend auto operator<=>(const PoseId& a, const PoseId& b) {
+    if (auto c = a.k <=> b.k; c != 0) return c;
+    return a.robot <=> b.robot;
+  }
+  friend bool operator==(const PoseId&, const PoseId&) = default;
+};
+inline constexpr PoseId kGroundedNode{0, 0};
+
+// Robot `robot`'s measured motion T_{i(k-1) i(k)}: maps points in frame i(k) into i(k-1).
+struct InterTimeRow {
+  int k = 0;
+  int robot = 0;
+  SE3 T_prev_curr;
+  long source_line = 0;  // line in inter_time.csv, 0 if not read from a file
+};
+
+// Robot `observer` (i) measured robot `target` (j) at step k.
+struct InterRobotRow {
+  int k = 0;
+  int observer = 0;
+  int target = 0;
+  Measurement z;
+  long source_line = 0;  // line in inter_robot.csv, 0 if not read from a file
+};
+
+// Absolute poses T_0i(k) (map points in frame i(k) into frame 0), keyed by (k, robot).
+using PoseTable = std::map<PoseId, SE3>;
+
+// Half-open index ranges of the rows of one step.
+struct StepRows {
+  std::span<const InterTimeRow> inter_time;
+  std::span<const InterRobotRow> inter_robot;
+};
+
+struct MeasurementSet {
+  std::filesystem::path source;              // directory read from (for messages), may be empty
+  std::map<int, SE3> initial;                // robot → T_0i(0), Assumption 1
+  std::vector<InterTimeRow> inter_time;      // non-decreasing k >= 1
+  std::vector<InterRobotRow> inter_robot;    // non-decreasing k >= 0
+  std::optional<PoseTable> truth;            // truth.csv, if present
+  std::optional<std::string> meta_yaml;      // meta.yaml verbatim, if present
+
+  // The last step K: the largest k in any file (0 with no inter-time rows).
+  int LastStep() const;
+  std::vector<int> Robots() const;
+  // Rows of step k, for k in [0, LastStep()]; requires the sorted order above.
+  std::vector<StepRows> RowsByStep() const;
+};
+
+}  // namespace mrloc

@@ -1,0 +1,25 @@
+#include "estimate/graph/project.h"
+
+#include "estimate/common/check.h"
+
+namespace mrloc {
+
+MeasurementSet ProjectMeasurementSet(const MeasurementSet& set, MeasurementType to) {
+  MRLOC_CHECK(to != MeasurementType::kPose, "projection to pose");
+  MeasurementSet out = set;
+  for (InterRobotRow& row : out.inter_robot) {
+    const auto* pose = std::get_if<PoseMeasurement>(&row.z);
+    if (!pose) continue;
+    auto z = ProjectPose(*pose, to);
+    if (!z) {
+      throw InputError(set.source / "inter_robot.csv", row.source_line,
+                       "pose of robot " + std::to_string(row.target) + " seen by robot " +
+                           std::to_string(row.observer) +
+                           " has zero translation, so it has no bearing");
+    }
+    row.z = *z;
+  }
+  return out;
+}
+
+}  // namespace mrloc

@@ -1,0 +1,264 @@
+#include "pipeline/commands.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <memory>
+#include <ostream>
+#include <sstream>
+
+#include "datasets/io/csv.h"
+#include "datasets/io/measurement_io.h"
+#include "datasets/sim/seed.h"
+#include "datasets/sim/simple_sim.h"
+#include "estimate/common/error.h"
+#include "estimate/graph/project.h"
+#include "evaluate/errors.h"
+#include "pipeline/config.h"
+#include "pipeline/progress.h"
+
+namespace mrloc {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::ostream& NullStream() {
+  static std::ostream null(nullptr);
+  return null;
+}
+
+std::ostream& Log(const CommandIo& io) { return io.log ? *io.log : NullStream(); }
+
+std::unique_ptr<Progress> MakeProgress(const CommandIo& io, std::string label, long total) {
+  return std::make_unique<Progress>(std::move(label), total, Log(io), io.terminal, io.log == nullptr);
+}
+
+std::string Quoted(const fs::path& p) { return "\"" + p.string() + "\""; }
+
+bool SamePath(const fs::path& a, const fs::path& b) {
+  std::error_code ec;
+  return fs::exists(a, ec) && fs::exists(b, ec) && fs::equivalent(a, b, ec);
+}
+
+}  // namespace
+
+fs::path BesidePath(const fs::path& out, const std::string& suffix) {
+  fs::path p = out;
+  if (p.extension() == ".csv") p.replace_extension();
+  p += "." + suffix;
+  return p;
+}
+
+EstimateReport RunEstimate(const EstimateRequest& request, const CommandIo& io) {
+  ConfiguredEstimator configured = MakeEstimator(request.estimator, request.config);
+  const MeasurementSet set = ReadMeasurementSet(request.meas_dir);
+  EstimateReport report;
+  report.robots = static_cast<int>(set.initial.size());
+  report.steps = set.LastStep() + 1;
+
+  auto progress = MakeProgress(io, request.estimator, report.steps);
+  const auto t0 = std::chrono::steady_clock::now();
+  const RunResult result = RunEstimator(*configured.estimator, set, [&](int k, int) {
+    progress->Update(k + 1);
+  });
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  progress->Finish();
+
+  WritePoseTable(request.out, result.estimates);
+  if (result.smoothed) WritePoseTable(BesidePath(request.out, "smoothed.csv"), *result.smoothed);
+
+  // Solve and channel totals; per-step channel counts go to .comm.csv.
+  long solves = 0, iterations = 0, max_iterations_hit = 0;
+  bool any_comm = false;
+  for (const StepOutput& s : result.steps) {
+    solves += static_cast<long>(s.solves.size());
+    for (const SolveSummary& ss : s.solves) {
+      iterations += ss.iterations;
+      max_iterations_hit += ss.termination == Termination::kMaxIterations;
+    }
+    any_comm = any_comm || !s.sent.empty();
+  }
+  if (any_comm) {
+    report.comm = BesidePath(request.out, "comm.csv");
+    std::string text = "k,robot,messages,numbers\n";
+    CsvLineWriter w(&text);
+    for (std::size_t k = 0; k < result.steps.size(); ++k) {
+      for (const auto& [robot, c] : result.steps[k].sent) {
+        w.Int(static_cast<long>(k)).Int(robot).Int(c.messages).Int(c.numbers).End();
+      }
+    }
+    WriteFileAtomic(*report.comm, text);
+  }
+
+  std::ostringstream y;
+  y << "# mrloc estimate: the values in effect and a summary of the run\n"
+    << "estimator: " << request.estimator << "\n"
+    << "input: " << Quoted(request.meas_dir) << "\n"
+    << "output: " << Quoted(request.out) << "\n"
+    << "options:\n";
+  std::istringstream opts(configured.options_yaml);
+  for (std::string line; std::getline(opts, line);) y << "  " << line << "\n";
+  y << "robots: " << report.robots << "\n"
+    << "steps: " << report.steps << "\n"
+    << "inter_robot_rows: " << set.inter_robot.size() << "\n"
+    << "wall_time_s: " << FormatDouble(report.seconds) << "\n"
+    << "solves: " << solves << "\n"
+    << "iterations: " << iterations << "\n"
+    << "solves_stopped_at_max_iterations: " << max_iterations_hit << "\n";
+  report.summary = BesidePath(request.out, "summary.yaml");
+  WriteFileAtomic(report.summary, y.str());
+  return report;
+}
+
+ProjectReport RunProject(const ProjectRequest& request) {
+  const auto type = ParseMeasurementType(request.to);
+  if (!type || *type == MeasurementType::kPose) {
+    throw UsageError("--to must be one of orientation, position, bearing, distance; got '" +
+                     request.to + "'");
+  }
+  if (SamePath(request.meas_dir, request.out)) {
+    throw UsageError("--out must differ from the input directory");
+  }
+  const MeasurementSet set = ReadMeasurementSet(request.meas_dir);
+  const MeasurementSet projected = ProjectMeasurementSet(set, *type);
+  ProjectReport report;
+  for (const auto& row : set.inter_robot) {
+    (TypeOf(row.z) == MeasurementType::kPose ? report.projected : report.kept)++;
+  }
+  fs::create_directories(request.out);
+  // The other files are copied byte for byte (interfaces.md §4).
+  for (const char* name : {"initial.csv", "inter_time.csv", "truth.csv", "meta.yaml"}) {
+    const fs::path src = request.meas_dir / name;
+    std::error_code ec;
+    if (fs::exists(src, ec)) WriteFileAtomic(request.out / name, ReadFileToString(src));
+  }
+  WriteFileAtomic(request.out / "inter_robot.csv", FormatInterRobot(projected.inter_robot));
+  return report;
+}
+
+EvaluateReport RunEvaluate(const EvaluateRequest& request, const CommandIo& io) {
+  if (request.estimates.empty()) throw UsageError("--estimates needs at least one file");
+  if (request.truth.size() != 1 && request.truth.size() != request.estimates.size()) {
+    throw UsageError("give one --truth for all estimates files, or one per estimates file (" +
+                     std::to_string(request.estimates.size()) + "), not " +
+                     std::to_string(request.truth.size()));
+  }
+  fs::create_directories(request.out);
+  EvaluateReport report;
+  ErrorStatistics stats;
+  AtomicOutputFile errors_file(request.out / "errors.csv");
+  std::ostream& errors = errors_file.stream();
+  errors << "trial,k,robot,ex,ey,ez,e_pos,e_rot\n";
+  std::string line;
+  std::optional<PoseTable> shared_truth;
+  if (request.truth.size() == 1) shared_truth = ReadPoseTable(request.truth[0]);
+  int last_step = 0;
+  std::ostringstream trials_yaml;
+  auto progress = MakeProgress(io, "evaluate", static_cast<long>(request.estimates.size()));
+  for (std::size_t t = 0; t < request.estimates.size(); ++t) {
+    const PoseTable truth_t = shared_truth ? PoseTable() : ReadPoseTable(request.truth[t]);
+    const PoseTable& truth = shared_truth ? *shared_truth : truth_t;
+    const PoseTable estimates = ReadPoseTable(request.estimates[t]);
+    MatchCounts counts;
+    const std::vector<PoseError> trial = ComputeErrors(truth, estimates, &counts);
+    if (counts.estimates_without_truth > 0) {
+      Log(io) << "warning: " << request.estimates[t].string() << ": "
+              << counts.estimates_without_truth << " estimate rows have no truth row; not scored\n";
+    }
+    if (counts.matched == 0) {
+      throw InputError(request.estimates[t], 0, "no row matches the truth at any (k, robot)");
+    }
+    report.unmatched_estimates += counts.estimates_without_truth;
+    report.unmatched_truth += counts.truth_without_estimate;
+    stats.Add(trial);
+    for (const PoseError& e : trial) {
+      line.clear();
+      CsvLineWriter w(&line);
+      w.Int(static_cast<long>(t + 1)).Int(e.id.k).Int(e.id.robot);
+      w.Double(e.e_t.x()).Double(e.e_t.y()).Double(e.e_t.z()).Double(e.e_t.norm()).Double(e.e_rot);
+      w.End();
+      errors << line;
+      last_step = std::max(last_step, e.id.k);
+    }
+    trials_yaml << "  - {trial: " << t + 1 << ", estimates: "
+                << Quoted(request.estimates[t]) << ", truth: "
+                << Quoted(request.truth[shared_truth ? 0 : t]) << ", matched: " << counts.matched
+                << ", estimates_without_truth: " << counts.estimates_without_truth
+                << ", truth_without_estimate: " << counts.truth_without_estimate << "}\n";
+    progress->Update(static_cast<long>(t + 1));
+  }
+  progress->Finish();
+  errors_file.Commit();
+  report.trials = static_cast<int>(request.estimates.size());
+
+  const auto rows = stats.Rows();
+  std::string summary = "k,robot,n,bias,std,rms,mean_x,mean_y,mean_z,rot_mean,rot_rms\n";
+  CsvLineWriter w(&summary);
+  for (const auto& r : rows) {
+    w.Int(r.id.k).Int(r.id.robot).Int(r.n).Double(r.bias);
+    std::isfinite(r.std) ? w.Double(r.std) : w.Empty();
+    w.Double(r.rms).Double(r.mean.x()).Double(r.mean.y()).Double(r.mean.z());
+    w.Double(r.rot_mean).Double(r.rot_rms).End();
+  }
+  WriteFileAtomic(request.out / "summary.csv", summary);
+
+  const std::vector<int> steps = request.steps.empty() ? DefaultTableSteps(last_step) : request.steps;
+  report.markdown = "Position error of `" + request.label + "` over " +
+                    std::to_string(report.trials) + " trial(s): bias ‖E[e]‖, std √tr Cov(e), RMS " +
+                    "(Knuth & Barooah 2013, Sec. 6).\n\n" +
+                    MarkdownSummaryTable(rows, steps, request.label);
+  WriteFileAtomic(request.out / "summary.md", report.markdown);
+
+  std::ostringstream y;
+  y << "# mrloc evaluate: the values in effect\n"
+    << "label: " << request.label << "\n"
+    << "table_steps: [";
+  for (std::size_t i = 0; i < steps.size(); ++i) y << (i ? ", " : "") << steps[i];
+  y << "]\n"
+    << "errors: {position: t_hat - t (m, world frame), orientation: d(R_hat, R) (rad)}\n"
+    << "std: sample covariance, n - 1 denominator; empty when n < 2\n"
+    << "trials:\n"
+    << trials_yaml.str();
+  WriteFileAtomic(request.out / "evaluate.yaml", y.str());
+  return report;
+}
+
+SimulateReport RunSimulate(const SimulateRequest& request, const CommandIo& io) {
+  if (request.trials < 1) throw UsageError("--trials must be >= 1");
+  const SimpleSimOptions options = LoadSimulateOptions(request.config);
+  fs::create_directories(request.out);
+  {
+    std::ostringstream y;
+    y << "# mrloc simulate: the values in effect\n"
+      << "config: " << Quoted(request.config) << "\n"
+      << "trials: " << request.trials << "\n"
+      << "seed: " << request.seed << "  # trial t uses TrialSeed(seed, t) (datasets/sim/seed.h)\n"
+      << SimulateOptionsYaml(options);
+    WriteFileAtomic(request.out / "simulate.yaml", y.str());
+  }
+  SimulateReport report;
+  auto progress = MakeProgress(io, "simulate", request.trials);
+  for (int t = 0; t < request.trials; ++t) {
+    char name[32];
+    std::snprintf(name, sizeof name, "trial_%04d", t);
+    MeasurementSet set = SimulateSimple(options, TrialSeed(request.seed, static_cast<std::uint64_t>(t)));
+    *set.meta_yaml += "trial: " + std::to_string(t) + "\nmaster_seed: " + std::to_string(request.seed) + "\n";
+    report.inter_robot_rows += static_cast<long>(set.inter_robot.size());
+    // Whole trial directories appear atomically: write aside, then rename into place.
+    const fs::path final_dir = request.out / name;
+    const fs::path tmp_dir = request.out / (std::string(name) + ".tmp." + std::to_string(::getpid()));
+    fs::remove_all(tmp_dir);
+    WriteMeasurementSet(tmp_dir, set);
+    fs::remove_all(final_dir);
+    fs::rename(tmp_dir, final_dir);
+    progress->Update(t + 1);
+  }
+  progress->Finish();
+  report.trials = request.trials;
+  return report;
+}
+
+}  // namespace mrloc

@@ -1,0 +1,82 @@
+// The library functions behind the `mrloc` subcommands. main.cpp only parses options into these
+// request structs and calls the function; everything here is testable without the CLI.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace mrloc {
+
+// Where a command reports warnings and progress.
+struct CommandIo {
+  std::ostream* log = nullptr;  // warnings and progress (stderr in the CLI); null = silent
+  bool terminal = false;        // draw progress bars instead of lines
+};
+
+// mrloc estimate MEAS_DIR --estimator NAME --out FILE.csv [--config FILE]
+struct EstimateRequest {
+  std::filesystem::path meas_dir;
+  std::string estimator;
+  std::filesystem::path out;
+  std::optional<std::filesystem::path> config;
+};
+struct EstimateReport {
+  int robots = 0;
+  int steps = 0;                      // K + 1
+  double seconds = 0;                 // wall time of the estimator alone
+  std::filesystem::path summary;      // OUT with .summary.yaml: options in effect, solve summary
+  std::optional<std::filesystem::path> comm;  // OUT with .comm.csv, for distributed estimators
+};
+EstimateReport RunEstimate(const EstimateRequest& request, const CommandIo& io);
+
+// The file written beside OUT: "est.csv" → "est.<suffix>" (".csv" replaced, else appended).
+std::filesystem::path BesidePath(const std::filesystem::path& out, const std::string& suffix);
+
+// mrloc project MEAS_DIR --to TYPE --out MEAS_DIR2
+struct ProjectRequest {
+  std::filesystem::path meas_dir;
+  std::string to;  // orientation | position | bearing | distance
+  std::filesystem::path out;
+};
+struct ProjectReport {
+  long projected = 0;  // pose rows replaced
+  long kept = 0;       // non-pose rows kept as they were
+};
+ProjectReport RunProject(const ProjectRequest& request);
+
+// mrloc evaluate --truth T.csv [T2.csv ...] --estimates A.csv [B.csv ...] --out DIR
+// One truth for every estimates file, or one truth per estimates file (paired in order). Each
+// estimates file is one trial of the same estimator.
+struct EvaluateRequest {
+  std::vector<std::filesystem::path> truth;
+  std::vector<std::filesystem::path> estimates;
+  std::filesystem::path out;
+  std::vector<int> steps;         // steps of the Markdown table; empty = 0, K/4, K/2, 3K/4, K
+  std::string label = "estimate"; // estimator name in the tables
+};
+struct EvaluateReport {
+  int trials = 0;
+  long unmatched_estimates = 0;   // estimate rows with no truth, over all trials
+  long unmatched_truth = 0;       // truth rows with no estimate, over all trials
+  std::string markdown;           // the table written to DIR/summary.md
+};
+EvaluateReport RunEvaluate(const EvaluateRequest& request, const CommandIo& io);
+
+// mrloc simulate --config FILE --trials N --out DIR [--seed S]
+struct SimulateRequest {
+  std::filesystem::path config;
+  int trials = 1;
+  std::filesystem::path out;
+  std::uint64_t seed = 1;
+};
+struct SimulateReport {
+  int trials = 0;
+  long inter_robot_rows = 0;  // over all trials
+};
+SimulateReport RunSimulate(const SimulateRequest& request, const CommandIo& io);
+
+}  // namespace mrloc

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages mrloc needs to build and test, skipping those already present.
+# Run as root. Safe to run again.
+set -euo pipefail
+
+PACKAGES=(
+  cmake ninja-build g++          # toolchain
+  libeigen3-dev                  # estimate/: Lie groups and linear algebra
+  libyaml-cpp-dev                # pipeline/: config files
+  libcli11-dev                   # pipeline/: the mrloc CLI
+  libgtest-dev                   # tests/
+  libbenchmark-dev               # bench/
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#PACKAGES[@]} packages already installed"
+  exit 0
+fi
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+apt-get -o DPkg::Lock::Timeout=300 update -qq
+apt-get -o DPkg::Lock::Timeout=300 install -y --no-install-recommends "${missing[@]}"

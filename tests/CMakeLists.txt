@@ -1,0 +1,21 @@
+# Unit tests, golden data and CLI smoke tests. tests/<module>/test_<unit>.cpp; data in tests/data.
+add_library(mrloc_test_util INTERFACE)
+target_include_directories(mrloc_test_util INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(mrloc_test_util INTERFACE
+  MRLOC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  MRLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MRLOC_BINARY="$<TARGET_FILE:mrloc>")
+
+function(mrloc_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE mrloc::pipeline mrloc_test_util GTest::gtest_main
+                        mrloc_warnings)
+  add_dependencies(${name} mrloc)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+mrloc_test(test_lie lie/test_lie.cpp)
+mrloc_test(test_estimate estimate/test_graph.cpp estimate/test_dr.cpp estimate/test_project.cpp)
+mrloc_test(test_datasets datasets/test_measurement_io.cpp datasets/test_sim.cpp)
+mrloc_test(test_evaluate evaluate/test_errors.cpp)
+mrloc_test(test_pipeline pipeline/test_cli.cpp pipeline/test_config.cpp)

@@ -1,0 +1,100 @@
+// `project`: every pose row replaced by exactly its orientation, position, bearing or distance
+// part (interfaces.md §2), checked against the truth of a noise-free set and through files.
+#include <gtest/gtest.h>
+
+#include "common/test_util.h"
+#include "datasets/io/measurement_io.h"
+#include "datasets/sim/simple_sim.h"
+#include "estimate/graph/project.h"
+
+namespace mrloc {
+namespace {
+
+MeasurementSet NoiseFree() {
+  SimpleSimOptions o;
+  o.steps = 60;
+  o.drop_fraction = 0;
+  o.odom_rot_sigma = o.odom_trans_sigma = o.meas_rot_sigma = o.meas_trans_sigma = 0;
+  return SimulateSimple(o, 3);
+}
+
+// The quantity of `type` computed from the true poses, as in the spec's table.
+void ExpectMatchesTruth(const InterRobotRow& row, const PoseTable& truth, double tol) {
+  const SE3& Ti = truth.at({row.observer, row.k});
+  const SE3& Tj = truth.at({row.target, row.k});
+  const Mat3 RiT = Ti.rotation().matrix().transpose();
+  const Vec3 dt = Tj.translation() - Ti.translation();
+  std::visit(
+      [&](const auto& z) {
+        using Z = std::decay_t<decltype(z)>;
+        if constexpr (std::is_same_v<Z, OrientationMeasurement>) {
+          EXPECT_LT((z.R_ij.matrix() - RiT * Tj.rotation().matrix()).norm(), tol);
+        } else if constexpr (std::is_same_v<Z, PositionMeasurement>) {
+          EXPECT_LT((z.t_ij - RiT * dt).norm(), tol);
+        } else if constexpr (std::is_same_v<Z, BearingMeasurement>) {
+          EXPECT_LT((z.tau_ij - RiT * dt / dt.norm()).norm(), tol);
+        } else if constexpr (std::is_same_v<Z, DistanceMeasurement>) {
+          EXPECT_NEAR(z.d_ij, dt.norm(), tol);
+        } else {
+          ADD_FAILURE() << "pose row left after projection";
+        }
+      },
+      row.z);
+}
+
+class ProjectTo : public ::testing::TestWithParam<MeasurementType> {};
+
+TEST_P(ProjectTo, IsExactInMemory) {
+  const MeasurementSet set = NoiseFree();
+  ASSERT_GT(set.inter_robot.size(), 50u);
+  const MeasurementSet p = ProjectMeasurementSet(set, GetParam());
+  ASSERT_EQ(p.inter_robot.size(), set.inter_robot.size());
+  for (std::size_t i = 0; i < p.inter_robot.size(); ++i) {
+    EXPECT_EQ(TypeOf(p.inter_robot[i].z), GetParam());
+    EXPECT_EQ(p.inter_robot[i].k, set.inter_robot[i].k);
+    EXPECT_EQ(p.inter_robot[i].observer, set.inter_robot[i].observer);
+    ExpectMatchesTruth(p.inter_robot[i], *set.truth, 1e-12);
+  }
+}
+
+TEST_P(ProjectTo, IsExactThroughTheCli) {
+  test::TempDir tmp;
+  WriteMeasurementSet(tmp / "in", NoiseFree());
+  const std::string to(ToString(GetParam()));
+  const auto r = test::RunMrloc("project " + test::Q(tmp / "in") + " --to " + to + " --out " +
+                                test::Q(tmp / "out"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const MeasurementSet p = ReadMeasurementSet(tmp / "out");
+  for (const auto& row : p.inter_robot) ExpectMatchesTruth(row, *p.truth, 1e-12);
+  // The other files are copied byte for byte.
+  for (const char* f : {"initial.csv", "inter_time.csv", "truth.csv", "meta.yaml"}) {
+    EXPECT_EQ(test::ReadText(tmp / "in" / f), test::ReadText(tmp / "out" / f)) << f;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Types, ProjectTo,
+                         ::testing::Values(MeasurementType::kOrientation, MeasurementType::kPosition,
+                                           MeasurementType::kBearing, MeasurementType::kDistance),
+                         [](const auto& p) { return std::string(ToString(p.param)); });
+
+TEST(Project, KeepsNonPoseRowsAndRejectsBearingOfZeroTranslation) {
+  MeasurementSet set = ReadMeasurementSet(test::TestData("tiny"));
+  const MeasurementSet p = ProjectMeasurementSet(set, MeasurementType::kDistance);
+  // Only row 0 was a pose; rows 1..4 are unchanged.
+  EXPECT_EQ(TypeOf(p.inter_robot[0].z), MeasurementType::kDistance);
+  EXPECT_NEAR(std::get<DistanceMeasurement>(p.inter_robot[0].z).d_ij, 1.0, 1e-15);
+  for (std::size_t i = 1; i < p.inter_robot.size(); ++i) {
+    EXPECT_EQ(TypeOf(p.inter_robot[i].z), TypeOf(set.inter_robot[i].z));
+  }
+  set.inter_robot[0].z = PoseMeasurement{SE3(SO3::Identity(), Vec3::Zero())};
+  try {
+    ProjectMeasurementSet(set, MeasurementType::kBearing);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 2);
+    EXPECT_NE(std::string(e.what()).find("inter_robot.csv:2: "), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace mrloc

@@ -1,0 +1,108 @@
+// CLI smoke tests: help, exit codes (interfaces.md §4), estimate/simulate end to end, and a
+// 10-robot × 10,000-step set the repository has never seen.
+#include <gtest/gtest.h>
+
+#include "common/test_util.h"
+#include "datasets/io/csv.h"
+#include "datasets/io/measurement_io.h"
+#include "datasets/sim/seed.h"
+#include "datasets/sim/simple_sim.h"
+#include "estimate/estimators/dr.h"
+
+namespace mrloc {
+namespace {
+
+namespace fs = std::filesystem;
+using test::Q;
+using test::RunMrloc;
+
+TEST(Cli, HelpOnEverySubcommand) {
+  const auto top = RunMrloc("--help");
+  EXPECT_EQ(top.exit_code, 0);
+  for (const char* sub : {"estimate", "project", "evaluate", "simulate"}) {
+    EXPECT_NE(top.out.find(sub), std::string::npos) << sub;
+    const auto r = RunMrloc(std::string(sub) + " --help");
+    EXPECT_EQ(r.exit_code, 0) << sub;
+    EXPECT_NE(r.out.find("--out"), std::string::npos) << sub;
+  }
+  EXPECT_NE(RunMrloc("estimate --help").out.find("dr: dead reckoning"), std::string::npos);
+}
+
+TEST(Cli, BadUsageExitsWith2) {
+  EXPECT_EQ(RunMrloc("").exit_code, 2);
+  EXPECT_EQ(RunMrloc("frobnicate").exit_code, 2);
+  EXPECT_EQ(RunMrloc("estimate " + Q(test::TestData("tiny"))).exit_code, 2);  // no --estimator
+  const auto r = RunMrloc("estimate " + Q(test::TestData("tiny")) + " --estimator magic --out /tmp/x.csv");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "mrloc: error: unknown estimator 'magic' (known: dr)\n");
+  const auto p = RunMrloc("project " + Q(test::TestData("tiny")) + " --to pose --out /tmp/x");
+  EXPECT_EQ(p.exit_code, 2);
+  EXPECT_NE(p.err.find("--to must be one of orientation, position, bearing, distance"), std::string::npos);
+  const auto same = RunMrloc("project " + Q(test::TestData("tiny")) + " --to distance --out " +
+                             Q(test::TestData("tiny")));
+  EXPECT_EQ(same.exit_code, 2);
+}
+
+TEST(Cli, EstimateDrWritesEstimatesAndValuesInEffect) {
+  test::TempDir tmp;
+  const auto r = RunMrloc("estimate " + Q(test::TestData("tiny")) + " --estimator dr --out " +
+                          Q(tmp / "dr.csv"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const PoseTable est = ReadPoseTable(tmp / "dr.csv");
+  const PoseTable truth = ReadPoseTable(test::TestData("tiny/truth.csv"));
+  ASSERT_EQ(est.size(), truth.size());
+  for (const auto& [id, T] : truth) EXPECT_TRUE(est.at(id).IsApprox(T, 1e-15));
+  // Every quaternion is written with qw >= 0, and no "-0".
+  CsvReader rows(tmp / "dr.csv", {"k", "robot", "x", "y", "z", "qw"});
+  while (rows.Next()) EXPECT_GE(rows.Double(5), 0);
+  EXPECT_EQ(test::ReadText(tmp / "dr.csv").find("-0,"), std::string::npos);
+  const std::string summary = test::ReadText(tmp / "dr.summary.yaml");
+  EXPECT_NE(summary.find("estimator: dr"), std::string::npos);
+  EXPECT_NE(summary.find("options:\n  dr: {}"), std::string::npos);
+  EXPECT_NE(summary.find("steps: 3"), std::string::npos);
+}
+
+TEST(Cli, SimulateIsReproduciblePerTrial) {
+  test::TempDir tmp;
+  const std::string cfg = Q(fs::path(MRLOC_SOURCE_DIR) / "configs/sim/default.yaml");
+  ASSERT_EQ(RunMrloc("simulate --config " + cfg + " --trials 3 --seed 42 --out " + Q(tmp / "a")).exit_code, 0);
+  ASSERT_EQ(RunMrloc("simulate --config " + cfg + " --trials 1 --seed 42 --out " + Q(tmp / "b")).exit_code, 0);
+  // Trial 0 alone equals trial 0 of the larger run; trials differ from each other.
+  EXPECT_EQ(test::ReadText(tmp / "a/trial_0000/inter_robot.csv"),
+            test::ReadText(tmp / "b/trial_0000/inter_robot.csv"));
+  EXPECT_NE(test::ReadText(tmp / "a/trial_0000/inter_robot.csv"),
+            test::ReadText(tmp / "a/trial_0001/inter_robot.csv"));
+  const MeasurementSet s = ReadMeasurementSet(tmp / "a/trial_0002");
+  EXPECT_EQ(s.initial.size(), 5u);
+  EXPECT_EQ(s.LastStep(), 200);
+  ASSERT_TRUE(s.truth.has_value());
+  EXPECT_NE(s.meta_yaml->find("seed: " + std::to_string(TrialSeed(42, 2))), std::string::npos);
+  EXPECT_NE(test::ReadText(tmp / "a/simulate.yaml").find("robots: 5"), std::string::npos);
+  for (const auto& e : fs::directory_iterator(tmp / "a")) {
+    EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
+  }
+}
+
+TEST(Cli, TenRobotsTenThousandStepsDeadReckoningAndProject) {
+  SimpleSimOptions o;
+  o.robots = 10;
+  o.steps = 10000;
+  o.drop_fraction = 0.9;
+  o.both_directions = true;
+  const MeasurementSet set = SimulateSimple(o, 99);
+  test::TempDir tmp;
+  WriteMeasurementSet(tmp / "big", set);
+  const auto r = RunMrloc("estimate " + Q(tmp / "big") + " --estimator dr --out " + Q(tmp / "dr.csv"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  DeadReckoning dr;
+  const PoseTable expected = RunEstimator(dr, ReadMeasurementSet(tmp / "big")).estimates;
+  const PoseTable got = ReadPoseTable(tmp / "dr.csv");
+  ASSERT_EQ(got.size(), 10u * 10001u);
+  for (const auto& [id, T] : expected) ASSERT_TRUE(got.at(id).IsApprox(T, 1e-13));
+  const auto p = RunMrloc("project " + Q(tmp / "big") + " --to bearing --out " + Q(tmp / "b"));
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  EXPECT_EQ(ReadMeasurementSet(tmp / "b").inter_robot.size(), set.inter_robot.size());
+}
+
+}  // namespace
+}  // namespace mrloc
