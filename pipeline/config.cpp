@@ -9,6 +9,8 @@
 #include "datasets/io/csv.h"
 #include "estimate/common/error.h"
 #include "estimate/estimators/dr.h"
+#include "estimate/estimators/drpgo.h"
+#include "estimate/estimators/rpgo.h"
 
 namespace mrloc {
 
@@ -40,6 +42,25 @@ void Visit(SimpleSimOptions& o, V& v) {
 
 template <typename V>
 void Visit(DeadReckoningOptions&, V&) {}
+
+template <typename V>
+void Visit(RpgoOptions& o, V& v) {
+  v("solver", o.solver);
+  v("epsilon", o.epsilon);
+  v("max_iterations", o.max_iterations);
+  v("alpha", o.alpha);
+  v("beta", o.beta);
+  v("sigma", o.sigma);
+}
+
+template <typename V>
+void Visit(DrpgoOptions& o, V& v) {
+  v("epsilon", o.epsilon);
+  v("max_iterations", o.max_iterations);
+  v("alpha", o.alpha);
+  v("beta", o.beta);
+  v("sigma", o.sigma);
+}
 
 template <typename Names>
 std::string JoinNames(const Names& names) {
@@ -188,6 +209,10 @@ const std::vector<Factory>& Factories() {
   static const std::vector<Factory> factories = {
       {{"dr", "dead reckoning: compose initial.csv with the inter-time measurements"},
        [](const auto& config) { return Make<DeadReckoning, DeadReckoningOptions>(config, "dr"); }},
+      {{"rpgo", "centralized RPGO: re-solve the whole graph G(k) at every step (Sec. 3, Alg. 1)"},
+       [](const auto& config) { return Make<Rpgo, RpgoOptions>(config, "rpgo"); }},
+      {{"drpgo", "distributed RPGO: each robot solves its local graph G_i(k) (Sec. 4)"},
+       [](const auto& config) { return Make<Drpgo, DrpgoOptions>(config, "drpgo"); }},
   };
   return factories;
 }

@@ -24,16 +24,16 @@ void MeasurementGraph::AddEdge(Edge e) {
   edges_.push_back(std::move(e));
 }
 
-void GrowGraph(const MeasurementSet& set, const StepRows& rows, MeasurementGraph* graph) {
+void GrowGraph(const std::map<int, SE3>& initial, const StepRows& rows, MeasurementGraph* graph) {
   const int k = graph->step() + 1;
   if (k == 0) {
     graph->AddNode(kGroundedNode);
-    for (const auto& [robot, T_0i] : set.initial) {
+    for (const auto& [robot, T_0i] : initial) {
       graph->AddNode({robot, 0});
       graph->AddEdge({kGroundedNode, {robot, 0}, PoseMeasurement{T_0i}, EdgeKind::kPrior});
     }
   } else {
-    for (const auto& [robot, T_0i] : set.initial) graph->AddNode({robot, k});
+    for (const auto& [robot, T_0i] : initial) graph->AddNode({robot, k});
   }
   for (const InterTimeRow& r : rows.inter_time) {
     MRLOC_CHECK(r.k == k, "inter-time row of step " << r.k << " while growing to " << k);
@@ -50,7 +50,7 @@ MeasurementGraph BuildGraph(const MeasurementSet& set, int k) {
   const auto steps = set.RowsByStep();
   MRLOC_CHECK(k >= 0 && k < static_cast<int>(steps.size()), "step " << k << " out of range");
   MeasurementGraph g;
-  for (int s = 0; s <= k; ++s) GrowGraph(set, steps[s], &g);
+  for (int s = 0; s <= k; ++s) GrowGraph(set.initial, steps[s], &g);
   return g;
 }
 

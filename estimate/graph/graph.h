@@ -47,8 +47,8 @@ class MeasurementGraph {
 
 // Grows G(k-1) into G(k) (k = graph.step() + 1): at k = 0 the grounded node, every robot's node
 // (i, 0) and its prior edge; at every k the inter-time edges into (i, k) and the inter-robot
-// edges of step k. `rows` are the rows of step k of `set`.
-void GrowGraph(const MeasurementSet& set, const StepRows& rows, MeasurementGraph* graph);
+// edges of step k. `initial` lists the robots and their k = 0 priors; `rows` are step k's rows.
+void GrowGraph(const std::map<int, SE3>& initial, const StepRows& rows, MeasurementGraph* graph);
 
 // G(k) built from scratch.
 MeasurementGraph BuildGraph(const MeasurementSet& set, int k);

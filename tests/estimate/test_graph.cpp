@@ -14,7 +14,7 @@ TEST(MeasurementGraph, GrowsAsSection2) {
   const auto steps = set.RowsByStep();
   ASSERT_EQ(steps.size(), 3u);
   MeasurementGraph g;
-  GrowGraph(set, steps[0], &g);
+  GrowGraph(set.initial, steps[0], &g);
   // G(0): node 0, (1,0), (2,0); two prior edges and the k = 0 pose edge.
   EXPECT_EQ(g.step(), 0);
   EXPECT_EQ(g.nodes().size(), 3u);
@@ -24,8 +24,8 @@ TEST(MeasurementGraph, GrowsAsSection2) {
   EXPECT_EQ(g.edges()[2].kind, EdgeKind::kInterRobot);
   EXPECT_EQ(TypeOf(g.edges()[2].z), MeasurementType::kPose);
 
-  GrowGraph(set, steps[1], &g);
-  GrowGraph(set, steps[2], &g);
+  GrowGraph(set.initial, steps[1], &g);
+  GrowGraph(set.initial, steps[2], &g);
   // G(2): 1 + 2·3 nodes; 2 priors + 2·2 inter-time + 5 inter-robot edges.
   EXPECT_EQ(g.step(), 2);
   EXPECT_EQ(g.nodes().size(), 7u);

@@ -1,0 +1,148 @@
+#include "estimate/estimators/drpgo.h"
+
+#include <algorithm>
+
+#include "estimate/common/check.h"
+#include "estimate/graph/cost.h"
+
+namespace mrloc {
+
+GradientDescentOptions DrpgoOptions::Gd() const {
+  GradientDescentOptions o;
+  o.alpha = alpha;
+  o.beta = beta;
+  o.sigma = sigma;
+  o.epsilon = epsilon;
+  o.max_iterations = max_iterations;
+  return o;
+}
+
+long NumbersIn(const DrpgoMessage& m) {
+  long n = 6;  // the pose estimate: 3 for position, 3 for orientation
+  for (const InterRobotRow& r : m.measurements) n += NumbersIn(r.z);
+  return n;
+}
+
+void DrpgoAgent::Predict(int k, const SE3* T_prev_curr) {
+  MRLOC_CHECK(k == k_ + 1, "agent " << robot_ << ": step " << k << " after " << k_);
+  MRLOC_CHECK((k == 0) == (T_prev_curr == nullptr), "inter-time measurement iff k > 0");
+  k_ = k;
+  if (T_prev_curr) T_0i_ = T_0i_ * *T_prev_curr;
+  neighbour_prior_.clear();
+  local_edges_.clear();
+  sent_to_.clear();
+}
+
+void DrpgoAgent::SendMeasurements(std::span<const InterRobotRow> own,
+                                  SimulatedChannel<DrpgoMessage>* ch) {
+  std::map<int, DrpgoMessage> out;
+  for (const InterRobotRow& r : own) {
+    MRLOC_CHECK(r.observer == robot_ && r.k == k_, "row not robot " << robot_ << "'s at " << k_);
+    DrpgoMessage& m = out[r.target];
+    m.from = robot_;
+    m.to = r.target;
+    m.k = k_;
+    m.T_0_from = T_0i_;
+    m.measurements.push_back(r);
+    local_edges_.push_back(r);
+  }
+  for (auto& [to, m] : out) {
+    sent_to_.push_back(to);
+    ch->Send(std::move(m));
+  }
+}
+
+void DrpgoAgent::Absorb(const DrpgoMessage& m) {
+  MRLOC_CHECK(m.to == robot_ && m.k == k_, "misrouted message");
+  neighbour_prior_[m.from] = m.T_0_from;
+  for (const InterRobotRow& r : m.measurements) {
+    MRLOC_CHECK(r.observer == m.from && r.target == robot_, "message carries another pair's row");
+    local_edges_.push_back(r);
+  }
+}
+
+void DrpgoAgent::ReceiveAndReply(SimulatedChannel<DrpgoMessage>* ch) {
+  for (const DrpgoMessage& m : ch->Receive(robot_)) {
+    Absorb(m);
+    if (std::find(sent_to_.begin(), sent_to_.end(), m.from) == sent_to_.end()) {
+      sent_to_.push_back(m.from);
+      ch->Send(DrpgoMessage{robot_, m.from, k_, T_0i_, {}});
+    }
+  }
+}
+
+void DrpgoAgent::ReceiveReplies(SimulatedChannel<DrpgoMessage>* ch) {
+  for (const DrpgoMessage& m : ch->Receive(robot_)) Absorb(m);
+  // Assumption 2: every robot i measured has answered.
+  for (int j : sent_to_) {
+    MRLOC_CHECK(neighbour_prior_.count(j), "robot " << j << " did not answer robot " << robot_);
+  }
+}
+
+std::vector<int> DrpgoAgent::Neighbours() const {
+  std::vector<int> n;
+  for (const auto& [j, T] : neighbour_prior_) n.push_back(j);
+  return n;
+}
+
+std::optional<SolveSummary> DrpgoAgent::Solve(const GradientDescentOptions& options) {
+  if (neighbour_prior_.empty()) return std::nullopt;
+  // Variables: 0 = robot i, then the neighbours in id order.
+  std::map<int, int> var{{robot_, 0}};
+  std::vector<SE3> x{T_0i_};
+  std::vector<CostEdge> edges{{kGroundedIndex, 0, PoseMeasurement{T_0i_}}};
+  for (const auto& [j, T_0j] : neighbour_prior_) {
+    var[j] = static_cast<int>(x.size());
+    edges.push_back({kGroundedIndex, var[j], PoseMeasurement{T_0j}});
+    x.push_back(T_0j);
+  }
+  for (const InterRobotRow& r : local_edges_) edges.push_back({var.at(r.observer), var.at(r.target), r.z});
+  const PoseGraphCost cost(static_cast<int>(x.size()), std::move(edges));
+  SolveSummary s = MinimizeGradientDescent(cost, &x, options);
+  s.robot = robot_;
+  T_0i_ = x[0];
+  return s;
+}
+
+Drpgo::Drpgo(DrpgoOptions options) : options_(options) { options_.Validate(); }
+
+void Drpgo::Reset(const std::map<int, SE3>& initial) {
+  agents_.clear();
+  for (const auto& [robot, T] : initial) agents_.emplace(robot, DrpgoAgent(robot, T));
+  channel_ = {};
+  next_k_ = 0;
+}
+
+StepOutput Drpgo::Step(const StepInput& in) {
+  MRLOC_CHECK(in.k == next_k_, "step " << in.k << " out of order");
+  ++next_k_;
+  // 1. Priors T̂_0j(k).
+  std::map<int, const SE3*> odometry;
+  for (const InterTimeRow& r : in.rows.inter_time) odometry[r.robot] = &r.T_prev_curr;
+  for (auto& [robot, agent] : agents_) {
+    const SE3* z = nullptr;
+    if (in.k > 0) {
+      auto it = odometry.find(robot);
+      MRLOC_CHECK(it != odometry.end(), "no odometry for robot " << robot << " at " << in.k);
+      z = it->second;
+    }
+    agent.Predict(in.k, z);
+  }
+  // 2. Exchange: own measurements, then replies.
+  std::map<int, std::vector<InterRobotRow>> own;
+  for (const InterRobotRow& r : in.rows.inter_robot) own[r.observer].push_back(r);
+  for (auto& [robot, agent] : agents_) agent.SendMeasurements(own[robot], &channel_);
+  for (auto& [robot, agent] : agents_) agent.ReceiveAndReply(&channel_);
+  for (auto& [robot, agent] : agents_) agent.ReceiveReplies(&channel_);
+  MRLOC_CHECK(channel_.Empty(), "undelivered messages");
+  // 3–4. Local solves (synchronous: every prior was formed before any solve).
+  StepOutput out;
+  for (auto& [robot, agent] : agents_) {
+    if (auto s = agent.Solve(options_.Gd())) out.solves.push_back(*s);
+    out.T_0i[robot] = agent.estimate();
+  }
+  out.sent = channel_.TakeStats();
+  return out;
+}
+
+}  // namespace mrloc

@@ -1,0 +1,98 @@
+// `drpgo`: distributed Riemannian pose-graph optimization, Knuth & Barooah Sec. 4.
+//
+// Each robot is an agent. At step k, synchronously:
+// 1. every robot j forms T̂_0j(k) from its retained estimate at k−1 and its inter-time
+//    measurement (at k = 0: initial.csv);
+// 2. every robot i sends each robot it measured at k a message with T̂_0i(k) and those
+//    measurements; a robot that was measured by i but did not itself measure i replies with its
+//    T̂_0j(k). So each pair of neighbours exchanges exactly one message each way;
+// 3. robot i runs Algorithm 1 on its local graph G_i(k): nodes {0, i} ∪ N_i(k); edges: every
+//    inter-robot measurement at k between i and a neighbour, in either direction, and a pose edge
+//    (0, j) carrying T̂_0j(k) for each j in {i} ∪ N_i(k);
+// 4. robot i keeps only its own pose.
+// A robot with no neighbours at k keeps T̂_0i(k): dead reckoning.
+//
+// Messages carry 6 numbers for the pose estimate and, per measurement, pose 6, orientation 3,
+// position 3, bearing 2, distance 1 (Sec. 4.1: at most 15 numbers per neighbour per step when a
+// pair has at most one measurement of each type).
+#pragma once
+
+#include <optional>
+
+#include "estimate/distributed/channel.h"
+#include "estimate/estimator.h"
+#include "estimate/solvers/gradient_descent.h"
+
+namespace mrloc {
+
+struct DrpgoOptions {
+  double alpha = 1.0;          // Armijo initial step α > 0 (eq. 7)
+  double beta = 0.5;           // Armijo step shrink factor β ∈ (0, 1)
+  double sigma = 1e-4;         // Armijo sufficient-decrease constant σ ∈ (0, 1)
+  double epsilon = 1e-9;       // stop when ‖grad f‖ ≤ ε on G_i(k)
+  int max_iterations = 100000; // Algorithm 1 iterations per local solve
+
+  void Validate() const { Gd().Validate(); }
+  GradientDescentOptions Gd() const;
+};
+
+// What robot `from` sends robot `to` at step k: its estimate T̂_0from(k), and the inter-robot
+// measurements it made of `to` at k (observer == from, target == to).
+struct DrpgoMessage {
+  int from = 0;
+  int to = 0;
+  int k = 0;
+  SE3 T_0_from;
+  std::vector<InterRobotRow> measurements;
+};
+long NumbersIn(const DrpgoMessage& m);
+
+// One robot's D-RPGO state and its local computation.
+class DrpgoAgent {
+ public:
+  DrpgoAgent(int robot, const SE3& T_0i_initial) : robot_(robot), T_0i_(T_0i_initial) {}
+
+  int robot() const { return robot_; }
+  // The retained estimate (after Solve()) or the prior T̂_0i(k) (after Predict()).
+  const SE3& estimate() const { return T_0i_; }
+
+  // Step 1: T̂_0i(k) = retained ⊗ T̂_{i(k-1) i(k)}; pass nullptr at k = 0.
+  void Predict(int k, const SE3* T_prev_curr);
+  // Step 2a: one message per robot measured, with own measurements of it.
+  void SendMeasurements(std::span<const InterRobotRow> own, SimulatedChannel<DrpgoMessage>* ch);
+  // Step 2b: reads the inbox; replies with T̂_0i(k) to observers not yet messaged.
+  void ReceiveAndReply(SimulatedChannel<DrpgoMessage>* ch);
+  // Step 2c: reads the replies.
+  void ReceiveReplies(SimulatedChannel<DrpgoMessage>* ch);
+  // Step 3–4: Algorithm 1 on G_i(k); keeps own pose. nullopt if i has no neighbours.
+  std::optional<SolveSummary> Solve(const GradientDescentOptions& options);
+
+  // The neighbours N_i(k) known after step 2.
+  std::vector<int> Neighbours() const;
+
+ private:
+  void Absorb(const DrpgoMessage& m);
+
+  int robot_;
+  int k_ = -1;
+  SE3 T_0i_;
+  std::map<int, SE3> neighbour_prior_;       // j → T̂_0j(k)
+  std::vector<InterRobotRow> local_edges_;   // inter-robot rows at k involving i
+  std::vector<int> sent_to_;
+};
+
+class Drpgo final : public Estimator {
+ public:
+  explicit Drpgo(DrpgoOptions options = {});
+  std::string Name() const override { return "drpgo"; }
+  void Reset(const std::map<int, SE3>& initial) override;
+  StepOutput Step(const StepInput& in) override;
+
+ private:
+  DrpgoOptions options_;
+  std::map<int, DrpgoAgent> agents_;
+  SimulatedChannel<DrpgoMessage> channel_;
+  int next_k_ = 0;
+};
+
+}  // namespace mrloc

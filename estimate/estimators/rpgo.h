@@ -1,0 +1,59 @@
+// `rpgo`: centralized Riemannian pose-graph optimization (Knuth & Barooah Sec. 3, Alg. 1).
+//
+// At every step k it solves the whole graph G(k): pose edges from node 0 to every robot's k = 0
+// node carrying initial.csv, every inter-time edge and every inter-robot edge up to k, with the
+// cost of eq. (3)–(4). It warm-starts from the step k−1 solution, with dead reckoning from it
+// for the new nodes, and reports node (i, k) of the step-k solution as robot i's estimate.
+//
+// Cost growth: G(k) has n(k) = r(k+1) nodes and O(r k + m(k)) edges (m: inter-robot rows).
+// With the default Levenberg–Marquardt solver a step costs a few sparse Cholesky solves of a
+// 6n(k)-square system whose band grows with r, so O(k) per step and O(K²) for a run of K steps.
+// With `solver: gradient_descent` (Algorithm 1 as printed) a step needs O(κ(k)) iterations with
+// the condition number κ(k) growing like k², i.e. O(k³) per step: only for small graphs.
+#pragma once
+
+#include <string>
+
+#include "estimate/estimator.h"
+#include "estimate/graph/graph.h"
+#include "estimate/solvers/gradient_descent.h"
+#include "estimate/solvers/levenberg_marquardt.h"
+
+namespace mrloc {
+
+struct RpgoOptions {
+  std::string solver = "levenberg_marquardt";  // "levenberg_marquardt" or "gradient_descent"
+  double epsilon = 1e-9;                       // stop when ‖grad f‖ ≤ ε, for either solver
+  int max_iterations = 0;                      // 0: the solver's default (LM 200, GD 100000)
+  double alpha = 1.0;                          // gradient descent: Armijo initial step
+  double beta = 0.5;                           // gradient descent: Armijo shrink factor
+  double sigma = 1e-4;                         // gradient descent: Armijo sufficient decrease
+
+  void Validate() const;
+  GradientDescentOptions Gd() const;
+  LevenbergMarquardtOptions Lm() const;
+};
+
+class Rpgo final : public Estimator {
+ public:
+  explicit Rpgo(RpgoOptions options = {});
+  std::string Name() const override { return "rpgo"; }
+  void Reset(const std::map<int, SE3>& initial) override;
+  StepOutput Step(const StepInput& in) override;
+  // The graph and values after the last step (for tests and tools).
+  const MeasurementGraph& graph() const { return graph_; }
+  const std::vector<SE3>& values() const { return values_; }
+
+ private:
+  RpgoOptions options_;
+  std::map<int, SE3> initial_;
+  MeasurementGraph graph_;
+  std::vector<SE3> values_;  // aligned with graph_.nodes(); the grounded node stays Identity
+};
+
+// Solves a measurement graph with the chosen solver, values aligned with graph.nodes()
+// (the grounded node is fixed). Shared by rpgo and tools.
+SolveSummary SolveGraph(const MeasurementGraph& graph, std::vector<SE3>* values,
+                        const RpgoOptions& options);
+
+}  // namespace mrloc

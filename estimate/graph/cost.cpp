@@ -1,0 +1,159 @@
+#include "estimate/graph/cost.h"
+
+#include <cmath>
+#include <limits>
+
+#include "estimate/common/check.h"
+
+namespace mrloc {
+
+namespace {
+
+// Rotation residual Log(R̂ᵀR_uᵀR_v) and its Jacobians: d/dδ_Rv = Jr⁻¹(r),
+// d/dδ_Ru = −Jr⁻¹(r)·R_vᵀR_u.
+void RotationResidual(const SO3& R_hat, const SO3& R_u, const SO3& R_v, int row, bool jac,
+                      EdgeResidual* out) {
+  const SO3 R_uv = R_u.Inverse() * R_v;
+  const Vec3 r = (R_hat.Inverse() * R_uv).Log();
+  out->r.segment<3>(row) = r;
+  if (!jac) return;
+  const Mat3 Jri = SO3::RightJacobianInverse(r);
+  out->J_v.block<3, 3>(row, 3) = Jri;
+  out->J_u.block<3, 3>(row, 3) = -Jri * R_uv.matrix().transpose();
+}
+
+// y = R_uᵀ(t_v − t_u). Writes the Jacobians of y into rows row..row+2:
+// d/dt_v = R_uᵀ, d/dt_u = −R_uᵀ, d/dδ_Ru = hat(y).
+Vec3 RelativePosition(const SE3& x_u, const SE3& x_v, int row, bool jac, EdgeResidual* out) {
+  const Mat3 RuT = x_u.rotation().matrix().transpose();
+  const Vec3 y = RuT * (x_v.translation() - x_u.translation());
+  if (jac) {
+    out->J_v.block<3, 3>(row, 0) = RuT;
+    out->J_u.block<3, 3>(row, 0) = -RuT;
+    out->J_u.block<3, 3>(row, 3) = SO3::Hat(y);
+  }
+  return y;
+}
+
+// (t_v − t_u)/‖t_v − t_u‖, or 0 where the positions coincide (documented in cost.h).
+Vec3 Direction(const Vec3& delta, double norm) {
+  return norm > 0 ? Vec3(delta / norm) : Vec3::Zero();
+}
+
+}  // namespace
+
+int ResidualDim(MeasurementType type) {
+  switch (type) {
+    case MeasurementType::kPose: return 6;
+    case MeasurementType::kDistance: return 1;
+    default: return 3;
+  }
+}
+
+SE3 Retract(const SE3& x, const Vec6& delta) {
+  return SE3(x.rotation() * SO3::Exp(delta.tail<3>()), x.translation() + delta.head<3>());
+}
+
+void EvaluateEdge(const CostEdge& e, const SE3& x_u_in, const SE3& x_v, bool jac,
+                  EdgeResidual* out) {
+  const SE3 x_u = e.u == kGroundedIndex ? SE3::Identity() : x_u_in;
+  out->dim = ResidualDim(TypeOf(e.z));
+  if (jac) {
+    out->J_u.setZero();
+    out->J_v.setZero();
+  }
+  std::visit(
+      [&](const auto& z) {
+        using Z = std::decay_t<decltype(z)>;
+        if constexpr (std::is_same_v<Z, PoseMeasurement>) {
+          out->r.head<3>() = RelativePosition(x_u, x_v, 0, jac, out) - z.T_ij.translation();
+          RotationResidual(z.T_ij.rotation(), x_u.rotation(), x_v.rotation(), 3, jac, out);
+        } else if constexpr (std::is_same_v<Z, OrientationMeasurement>) {
+          RotationResidual(z.R_ij, x_u.rotation(), x_v.rotation(), 0, jac, out);
+        } else if constexpr (std::is_same_v<Z, PositionMeasurement>) {
+          out->r.head<3>() = RelativePosition(x_u, x_v, 0, jac, out) - z.t_ij;
+        } else if constexpr (std::is_same_v<Z, BearingMeasurement>) {
+          const Vec3 delta = x_v.translation() - x_u.translation();
+          const double n = delta.norm();
+          out->r.head<3>() = RelativePosition(x_u, x_v, 0, jac, out) - z.tau_ij * n;
+          if (jac) {
+            // d(τ̂‖Δ‖)/dt_v = τ̂ uᵀ.
+            const Mat3 D = z.tau_ij * Direction(delta, n).transpose();
+            out->J_v.block<3, 3>(0, 0) -= D;
+            out->J_u.block<3, 3>(0, 0) += D;
+          }
+        } else {
+          const Vec3 delta = x_v.translation() - x_u.translation();
+          const double n = delta.norm();
+          out->r[0] = n - z.d_ij;
+          if (jac) {
+            const Vec3 u = Direction(delta, n);
+            out->J_v.block<1, 3>(0, 0) = u.transpose();
+            out->J_u.block<1, 3>(0, 0) = -u.transpose();
+          }
+        }
+      },
+      e.z);
+  if (e.u == kGroundedIndex && jac) out->J_u.setZero();
+}
+
+PoseGraphCost::PoseGraphCost(int num_nodes, std::vector<CostEdge> edges)
+    : num_nodes_(num_nodes), edges_(std::move(edges)) {
+  for (const CostEdge& e : edges_) {
+    MRLOC_CHECK(e.v >= 0 && e.v < num_nodes_, "edge to variable " << e.v);
+    MRLOC_CHECK(e.u == kGroundedIndex || (e.u >= 0 && e.u < num_nodes_), "edge from " << e.u);
+    MRLOC_CHECK(e.u != e.v, "self edge on variable " << e.v);
+  }
+}
+
+double PoseGraphCost::Cost(std::span<const SE3> x) const {
+  MRLOC_CHECK(static_cast<int>(x.size()) == num_nodes_, "values size");
+  double f = 0;
+  EdgeResidual res;
+  for (const CostEdge& e : edges_) {
+    EvaluateEdge(e, e.u == kGroundedIndex ? SE3() : x[e.u], x[e.v], false, &res);
+    f += 0.5 * res.r.head(res.dim).squaredNorm();
+  }
+  return f;
+}
+
+double ResidualScale(const CostEdge& e, const SE3& x_u, const SE3& x_v) {
+  const double z = std::visit(
+      [](const auto& m) -> double {
+        using Z = std::decay_t<decltype(m)>;
+        if constexpr (std::is_same_v<Z, PoseMeasurement>) return m.T_ij.translation().norm();
+        else if constexpr (std::is_same_v<Z, PositionMeasurement>) return m.t_ij.norm();
+        else if constexpr (std::is_same_v<Z, DistanceMeasurement>) return m.d_ij;
+        else return 1.0;
+      },
+      e.z);
+  return 1 + (e.u == kGroundedIndex ? 0.0 : x_u.translation().norm()) + x_v.translation().norm() + z;
+}
+
+double PoseGraphCost::CostAndGradient(std::span<const SE3> x, std::vector<Vec6>* grad,
+                                      double* rounding) const {
+  MRLOC_CHECK(static_cast<int>(x.size()) == num_nodes_, "values size");
+  grad->assign(num_nodes_, Vec6::Zero());
+  double f = 0;
+  double noise = 0;
+  EdgeResidual res;
+  for (const CostEdge& e : edges_) {
+    const SE3& x_u = e.u == kGroundedIndex ? x[e.v] : x[e.u];  // unused when grounded
+    EvaluateEdge(e, x_u, x[e.v], true, &res);
+    const auto r = res.r.head(res.dim);
+    f += 0.5 * r.squaredNorm();
+    if (rounding) noise += r.norm() * ResidualScale(e, x_u, x[e.v]);
+    (*grad)[e.v] += res.J_v.topRows(res.dim).transpose() * r;
+    if (e.u != kGroundedIndex) (*grad)[e.u] += res.J_u.topRows(res.dim).transpose() * r;
+  }
+  if (rounding) *rounding = 16 * std::numeric_limits<double>::epsilon() * (noise + f);
+  return f;
+}
+
+double GradientNorm(const std::vector<Vec6>& grad) {
+  double s = 0;
+  for (const Vec6& g : grad) s += g.squaredNorm();
+  return std::sqrt(s);
+}
+
+}  // namespace mrloc

@@ -1,0 +1,89 @@
+// The cost of Knuth & Barooah eq. (3)–(4) (interfaces.md §5, default weighting): for an edge
+// e ▷ (u, v) with measurement M̂, c_e = ½‖r_e‖² with the residual r_e of its type:
+//
+//   pose         r = [R_uᵀ(t_v − t_u) − t̂ ; Log(R̂ᵀ R_uᵀ R_v)]       (6)
+//   orientation  r = Log(R̂ᵀ R_uᵀ R_v)                                (3)   ‖r‖ = d(R̂, R_uᵀR_v)
+//   position     r = R_uᵀ(t_v − t_u) − t̂                              (3)
+//   bearing      r = R_uᵀ(t_v − t_u) − τ̂ ‖t_v − t_u‖                 (3)
+//   distance     r = ‖t_v − t_u‖ − δ̂                                  (1)
+//
+// Edges from the grounded node 0 are pose edges with R_0 = I, t_0 = 0.
+//
+// Variables live on (SO(3) × R³)ⁿ with the retraction of eq. (6): R ← R·Exp(δ_R), t ← t + δ_t
+// (the product manifold, not SE(3)). Local coordinates of node u are [δ_t; δ_R]; the Riemannian
+// gradient of Prop. 1 is grad f(R_u) = R_u·hat(g_R), grad f(t_u) = g_t with [g_t; g_R] =
+// Σ_e J_eᵀ r_e, and ‖grad f‖² = Σ_u ‖g_t‖² + ‖g_R‖² is the paper's norm (½Tr for the rotation part).
+// The constants 2 and 4 printed in App. D do not follow from the ½ in eq. (4); these derivatives
+// do, and tests/estimate/test_cost.cpp checks them against finite differences along geodesics.
+//
+// Degenerate geometry: where t_u = t_v, bearing and distance costs are not differentiable.
+// mrloc then uses the direction u = 0 in place of (t_v − t_u)/‖t_v − t_u‖: the residual stays
+// defined (−τ̂·0 and −δ̂), the translation Jacobian of the ‖·‖ term is zero, and nothing is NaN.
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "estimate/graph/measurement.h"
+
+namespace mrloc {
+
+// Index of the grounded frame in a CostEdge.
+inline constexpr int kGroundedIndex = -1;
+
+// Edge e ▷ (u, v) between variables u and v (indices into the values), u may be kGroundedIndex.
+struct CostEdge {
+  int u = kGroundedIndex;
+  int v = 0;
+  Measurement z;
+};
+
+using Mat66 = Eigen::Matrix<double, 6, 6>;
+
+// r_e (first `dim` entries) and, optionally, its Jacobians wrt [δ_t; δ_R] of u and of v.
+struct EdgeResidual {
+  int dim = 0;
+  Vec6 r = Vec6::Zero();
+  Mat66 J_u = Mat66::Zero();  // rows 0..dim-1 used
+  Mat66 J_v = Mat66::Zero();
+};
+
+// x_u is ignored (Identity) when e.u == kGroundedIndex.
+void EvaluateEdge(const CostEdge& e, const SE3& x_u, const SE3& x_v, bool jacobians,
+                  EdgeResidual* out);
+
+// Residual dimension of a measurement type: 6, 3, 3, 3, 1.
+int ResidualDim(MeasurementType type);
+
+// Retraction of eq. (6): (R·Exp(δ_R), t + δ_t) for δ = [δ_t; δ_R].
+SE3 Retract(const SE3& x, const Vec6& delta);
+
+// f = Σ_e c_e over the edges, on `num_nodes` free variables.
+class PoseGraphCost {
+ public:
+  PoseGraphCost(int num_nodes, std::vector<CostEdge> edges);
+
+  int num_nodes() const { return num_nodes_; }
+  const std::vector<CostEdge>& edges() const { return edges_; }
+
+  double Cost(std::span<const SE3> x) const;
+  // Fills grad (resized to num_nodes) with [g_t; g_R] per node; returns the cost. If `rounding`
+  // is given, it receives a bound on the rounding error of f at x: the residuals are differences
+  // of terms as large as the positions and measurements, so f is only as accurate as
+  // Σ_e ‖r_e‖·ε·(1 + ‖t_u‖ + ‖t_v‖ + ‖ẑ‖), which can be far above ε·f as f → 0.
+  double CostAndGradient(std::span<const SE3> x, std::vector<Vec6>* grad,
+                         double* rounding = nullptr) const;
+
+ private:
+  int num_nodes_;
+  std::vector<CostEdge> edges_;
+};
+
+// The scale of the terms behind an edge's residual (positions and the measurement), for the
+// rounding bound above.
+double ResidualScale(const CostEdge& e, const SE3& x_u, const SE3& x_v);
+
+// ‖grad f‖ in the paper's metric.
+double GradientNorm(const std::vector<Vec6>& grad);
+
+}  // namespace mrloc

@@ -1,0 +1,30 @@
+// Riemannian Levenberg–Marquardt on (SO(3) × R³)ⁿ for the same cost and retraction as
+// Algorithm 1 (cost.h): it solves (JᵀJ + λ·diag(JᵀJ)) δ = −Jᵀr with a sparse Cholesky
+// factorization, retracts with eq. (6), and stops at the same test ‖grad f‖ ≤ ε. It reaches the
+// critical points Algorithm 1 reaches, quadratically instead of linearly, which is what makes
+// centralized re-solves of G(k) practical: gradient descent needs O(κ) iterations and the
+// condition number κ of G(k) grows with the square of the chain length k.
+//
+// λ follows Nielsen's rule (Madsen, Nielsen & Tingleff 2004, eq. 3.14). As in gradient_descent.h,
+// a step whose cost change is within rounding is accepted if it reduces ‖grad f‖.
+#pragma once
+
+#include <vector>
+
+#include "estimate/estimator.h"
+#include "estimate/graph/cost.h"
+
+namespace mrloc {
+
+struct LevenbergMarquardtOptions {
+  double epsilon = 1e-9;          // stop when ‖grad f‖ ≤ ε (paper's metric)
+  int max_iterations = 200;       // stop after this many linear solves
+  double initial_lambda = 1e-4;   // initial damping λ, relative to diag(JᵀJ)
+
+  void Validate() const;
+};
+
+SolveSummary MinimizeLevenbergMarquardt(const PoseGraphCost& cost, std::vector<SE3>* x,
+                                        const LevenbergMarquardtOptions& options);
+
+}  // namespace mrloc
