@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <ostream>
 #include <sstream>
@@ -71,13 +72,24 @@ EstimateReport RunEstimate(const EstimateRequest& request, const CommandIo& io) 
   if (result.smoothed) WritePoseTable(BesidePath(request.out, "smoothed.csv"), *result.smoothed);
 
   // Solve and channel totals; per-step channel counts go to .comm.csv.
-  long solves = 0, iterations = 0, max_iterations_hit = 0;
+  long solves = 0, iterations = 0, messages = 0, numbers = 0;
+  double max_gradient = 0, max_numbers_per_message = 0;
+  std::map<std::string_view, long> terminations;
   bool any_comm = false;
   for (const StepOutput& s : result.steps) {
     solves += static_cast<long>(s.solves.size());
     for (const SolveSummary& ss : s.solves) {
       iterations += ss.iterations;
-      max_iterations_hit += ss.termination == Termination::kMaxIterations;
+      ++terminations[ToString(ss.termination)];
+      max_gradient = std::max(max_gradient, ss.final_gradient_norm);
+    }
+    for (const auto& [robot, c] : s.sent) {
+      messages += c.messages;
+      numbers += c.numbers;
+      if (c.messages > 0) {
+        max_numbers_per_message = std::max(max_numbers_per_message,
+                                           static_cast<double>(c.numbers) / static_cast<double>(c.messages));
+      }
     }
     any_comm = any_comm || !s.sent.empty();
   }
@@ -107,7 +119,18 @@ EstimateReport RunEstimate(const EstimateRequest& request, const CommandIo& io) 
     << "wall_time_s: " << FormatDouble(report.seconds) << "\n"
     << "solves: " << solves << "\n"
     << "iterations: " << iterations << "\n"
-    << "solves_stopped_at_max_iterations: " << max_iterations_hit << "\n";
+    << "max_final_gradient_norm: " << FormatDouble(max_gradient) << "\n"
+    << "terminations:";
+  if (terminations.empty()) y << " {}";
+  for (const auto& [name, count] : terminations) y << "\n  " << name << ": " << count;
+  y << "\n";
+  if (any_comm) {
+    y << "channel:  # per robot per step in " << report.comm->filename().string() << "\n"
+      << "  messages: " << messages << "\n"
+      << "  numbers: " << numbers << "\n"
+      << "  max_numbers_per_message: " << FormatDouble(max_numbers_per_message)
+      << "  # one message per neighbour per step; Sec. 4.1 bounds it by 15\n";
+  }
   report.summary = BesidePath(request.out, "summary.yaml");
   WriteFileAtomic(report.summary, y.str());
   return report;

@@ -27,7 +27,7 @@ struct RpgoOptions {
   int max_iterations = 0;                      // 0: the solver's default (LM 200, GD 100000)
   double alpha = 1.0;                          // gradient descent: Armijo initial step
   double beta = 0.5;                           // gradient descent: Armijo shrink factor
-  double sigma = 1e-4;                         // gradient descent: Armijo sufficient decrease
+  double sigma = 0.3;                          // gradient descent: Armijo sufficient decrease (gradient_descent.h)
 
   void Validate() const;
   GradientDescentOptions Gd() const;

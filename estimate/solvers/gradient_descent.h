@@ -6,6 +6,13 @@
 // - eq. (7) moves along +grad f and compares with σ·η·‖grad f‖; mrloc moves along −grad f and
 //   uses the usual Armijo rule f(p) − f(exp_p(−η grad f)) ≥ σ·η·‖grad f‖² (Absil et al. 2008,
 //   Def. 4.2.2), which is invariant to the scale of f.
+// Defaults (the paper gives none): α = 1, β = ½, σ = 0.3. With unit weights, orientation
+// subgraphs have integer Hessian eigenvalues λ, and β = ½ hits η = 2/λ exactly, a step that
+// flips that mode without shrinking it; with a small σ (1e-4) the other modes' decrease still
+// passes the test and the iteration crawls (100,000 iterations on a local graph of 4 robots).
+// σ = 0.3 rejects such steps whenever that mode matters; over 10 simulated sets of every type
+// it needed 7× fewer iterations than σ = 1e-4, and every solve reached ε = 1e-10.
+//
 // Near convergence the decrease σ·η·‖grad f‖² falls below the rounding error of f, which is set
 // by the residuals (cost.h), not by ε·f; f − f_new is then noise and could pass the test for an
 // overshooting step (with α = 1, β = ½ and the integer Hessian eigenvalues of unit-weight
@@ -25,7 +32,7 @@ namespace mrloc {
 struct GradientDescentOptions {
   double alpha = 1.0;          // Armijo initial step α > 0 (eq. 7)
   double beta = 0.5;           // Armijo step shrink factor β ∈ (0, 1)
-  double sigma = 1e-4;         // Armijo sufficient-decrease constant σ ∈ (0, 1)
+  double sigma = 0.3;          // Armijo sufficient-decrease constant σ ∈ (0, 1); why 0.3: below
   double epsilon = 1e-9;       // stop when ‖grad f‖ ≤ ε (paper's metric)
   int max_iterations = 100000; // stop after this many accepted steps
   int max_backtracks = 60;     // Armijo halvings before giving up (β⁶⁰ α ≈ 1e-18 α)

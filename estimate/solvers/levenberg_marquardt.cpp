@@ -21,6 +21,45 @@ void LevenbergMarquardtOptions::Validate() const {
 
 namespace {
 
+// The edge cost's gradient [g_u; g_v] pulled back through the retraction at δ (eq. (6)): the
+// rotation part of the perturbed node's local gradient times Jr(δ_R)ᵀ.
+Eigen::Matrix<double, 12, 1> PulledBackGradient(const CostEdge& e, const SE3& x_u, const SE3& x_v,
+                                                int j, double h) {
+  Vec6 d = Vec6::Zero();
+  d[j % 6] = h;
+  const bool on_u = j < 6;
+  const SE3 yu = on_u ? Retract(x_u, d) : x_u;
+  const SE3 yv = on_u ? x_v : Retract(x_v, d);
+  EdgeResidual res;
+  EvaluateEdge(e, yu, yv, true, &res);
+  const auto r = res.r.head(res.dim);
+  Eigen::Matrix<double, 12, 1> g;
+  g.head<6>() = res.J_u.topRows(res.dim).transpose() * r;
+  g.tail<6>() = res.J_v.topRows(res.dim).transpose() * r;
+  auto rot = g.segment<3>(on_u ? 3 : 9);
+  rot = SO3::RightJacobian(d.tail<3>()).transpose() * Vec3(rot);
+  return g;
+}
+
+// Hessian blocks of one edge's cost in local coordinates, by 4th-order central differences of
+// its analytic gradient (error ~h⁴ + ε/h ≈ 1e-11 relative), symmetrized. Grounded edges have
+// no u block.
+void ExactEdgeHessian(const CostEdge& e, const SE3& x_u, const SE3& x_v, Mat66* Huu, Mat66* Hvv,
+                      Mat66* Hvu) {
+  constexpr double h = 1e-3;
+  Eigen::Matrix<double, 12, 12> H = Eigen::Matrix<double, 12, 12>::Zero();
+  for (int j = (e.u == kGroundedIndex ? 6 : 0); j < 12; ++j) {
+    H.col(j) = (-PulledBackGradient(e, x_u, x_v, j, 2 * h) + 8 * PulledBackGradient(e, x_u, x_v, j, h) -
+                8 * PulledBackGradient(e, x_u, x_v, j, -h) + PulledBackGradient(e, x_u, x_v, j, -2 * h)) /
+               (12 * h);
+  }
+  if (e.u == kGroundedIndex) H.topRows<6>().setZero();
+  H = 0.5 * (H + H.transpose()).eval();
+  *Huu = H.topLeftCorner<6, 6>();
+  *Hvv = H.bottomRightCorner<6, 6>();
+  *Hvu = H.bottomLeftCorner<6, 6>();
+}
+
 // The Gauss–Newton system H = JᵀJ (lower triangle, compressed column), g = Jᵀr of a fixed graph.
 // The sparsity pattern and, for every edge, where its 6×6 blocks live in H's value array are
 // computed once; each iteration only writes values.
@@ -56,7 +95,9 @@ class NormalEquations {
   }
 
   // Fills H and g at x; returns the cost. rounding() then bounds its rounding error (cost.h).
-  double Build(const std::vector<SE3>& x) {
+  // With `exact`, H is the Hessian of the pullback f∘Retract_x at 0 instead of JᵀJ: each edge's
+  // 12×12 block comes from central differences of its analytic gradient (ExactEdgeHessian).
+  double Build(const std::vector<SE3>& x, bool exact = false) {
     double noise = 0;
     std::fill(H_.valuePtr(), H_.valuePtr() + H_.nonZeros(), 0.0);
     g_.setZero(H_.rows());
@@ -71,14 +112,22 @@ class NormalEquations {
       f += 0.5 * r.squaredNorm();
       noise += r.norm() * ResidualScale(e, x_u, x[e.v]);
       const auto Jv = res.J_v.topRows(d);
+      const auto Ju = res.J_u.topRows(d);
       g_.segment<6>(6 * e.v) += Jv.transpose() * r;
-      Add(slots_[i].vv, Jv.transpose() * Jv, true);
+      if (e.u != kGroundedIndex) g_.segment<6>(6 * e.u) += Ju.transpose() * r;
+      Mat66 Huu, Hvv, Hvu;  // Hvu = ∂²c/∂v∂u
+      if (exact) {
+        ExactEdgeHessian(e, x_u, x[e.v], &Huu, &Hvv, &Hvu);
+      } else {
+        Hvv = Jv.transpose() * Jv;
+        Huu = Ju.transpose() * Ju;
+        Hvu = Jv.transpose() * Ju;
+      }
+      Add(slots_[i].vv, Hvv, true);
       if (e.u != kGroundedIndex) {
-        const auto Ju = res.J_u.topRows(d);
-        g_.segment<6>(6 * e.u) += Ju.transpose() * r;
-        Add(slots_[i].uu, Ju.transpose() * Ju, true);
+        Add(slots_[i].uu, Huu, true);
         // Block (max, min): rows of the larger index.
-        Add(slots_[i].uv, e.u > e.v ? Mat66(Ju.transpose() * Jv) : Mat66(Jv.transpose() * Ju), false);
+        Add(slots_[i].uv, e.u > e.v ? Mat66(Hvu.transpose()) : Hvu, false);
       }
     }
     rounding_ = 16 * std::numeric_limits<double>::epsilon() * (noise + f);
@@ -145,6 +194,10 @@ SolveSummary MinimizeLevenbergMarquardt(const PoseGraphCost& cost, std::vector<S
   bool analyzed = false;
   double lambda = o.initial_lambda;
   double nu = 2;
+  // Gauss–Newton until it stalls (two accepted steps in a row that fail to halve ‖grad f‖, as
+  // on large-residual graphs where JᵀJ misses Σ rᵢ∇²rᵢ), then the exact Hessian.
+  bool exact = false;
+  int slow_steps = 0;
   std::vector<SE3> trial(x->size());
   std::vector<Vec6> grad_new;
   int solves = 0;
@@ -182,6 +235,12 @@ SolveSummary MinimizeLevenbergMarquardt(const PoseGraphCost& cost, std::vector<S
           decrease -= 0.5 * delta.segment<6>(6 * u).dot(ne.g().segment<6>(6 * u) + grad_new[u]);
         }
         accepted = decrease > 0 && predicted > 0;
+        if (accepted) {
+          // A good step the cost could not measure: relax the damping as for ρ ≈ 1, so that
+          // weakly constrained directions are not left to crawl at rate λD/(λD + λ_min).
+          lambda = std::max(lambda / 3, 1e-12);
+          nu = 2;
+        }
       } else if (f_new < f && predicted > 0) {
         accepted = true;
         const double rho = (f - f_new) / predicted;
@@ -191,8 +250,13 @@ SolveSummary MinimizeLevenbergMarquardt(const PoseGraphCost& cost, std::vector<S
     }
     if (accepted) {
       x->swap(trial);
-      f = ne.Build(*x);
+      f = ne.Build(*x, exact);
       ++s.iterations;
+      slow_steps = ne.g().norm() > 0.5 * gnorm ? slow_steps + 1 : 0;
+      if (!exact && slow_steps >= 2) {
+        exact = true;
+        f = ne.Build(*x, exact);
+      }
     } else {
       lambda *= nu;
       nu *= 2;
