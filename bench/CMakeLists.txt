@@ -1,3 +1,7 @@
 # Google Benchmark programs: speed targets live here, never in unit tests.
 add_executable(bench_io bench_io.cpp)
 target_link_libraries(bench_io PRIVATE mrloc::pipeline benchmark::benchmark_main mrloc_warnings)
+
+add_executable(bench_estimators bench_estimators.cpp)
+target_link_libraries(bench_estimators PRIVATE mrloc::estimate mrloc::datasets benchmark::benchmark_main
+                      mrloc_warnings)

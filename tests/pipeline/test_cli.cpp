@@ -62,6 +62,32 @@ TEST(Cli, EstimateDrWritesEstimatesAndValuesInEffect) {
   EXPECT_NE(summary.find("steps: 3"), std::string::npos);
 }
 
+TEST(Cli, DrpgoWritesChannelCountsAndConvergenceSummary) {
+  test::TempDir tmp;
+  SimpleSimOptions o;
+  o.robots = 3;
+  o.steps = 20;
+  WriteMeasurementSet(tmp / "set", SimulateSimple(o, 4));
+  test::WriteText(tmp / "c.yaml", "drpgo:\n  epsilon: 1e-10\n");
+  const auto r = RunMrloc("estimate " + Q(tmp / "set") + " --estimator drpgo --config " +
+                          Q(tmp / "c.yaml") + " --out " + Q(tmp / "d.csv"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string summary = test::ReadText(tmp / "d.summary.yaml");
+  EXPECT_NE(summary.find("    epsilon: 1e-10\n"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("terminations:\n  gradient_tolerance: "), std::string::npos) << summary;
+  EXPECT_EQ(summary.find("max_iterations: 1\n"), std::string::npos);
+  EXPECT_NE(summary.find("channel:"), std::string::npos);
+  CsvReader comm(tmp / "d.comm.csv", {"k", "robot", "messages", "numbers"});
+  long rows = 0;
+  while (comm.Next()) {
+    ++rows;
+    EXPECT_LE(comm.Int(3), 15 * comm.Int(2));
+  }
+  EXPECT_GT(rows, 0);
+  // The estimates are in the spec's format and cover every robot at every step.
+  EXPECT_EQ(ReadPoseTable(tmp / "d.csv").size(), 3u * 21u);
+}
+
 TEST(Cli, SimulateIsReproduciblePerTrial) {
   test::TempDir tmp;
   const std::string cfg = Q(fs::path(MRLOC_SOURCE_DIR) / "configs/sim/default.yaml");

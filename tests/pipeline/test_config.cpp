@@ -57,8 +57,28 @@ TEST(Config, RejectsUnknownKeysSectionsTypesAndInvalidValues) {
             std::string::npos);
 }
 
+TEST(Config, EstimatorSectionsSetOptionsAndReportThem) {
+  test::TempDir tmp;
+  const auto f = tmp / "c.yaml";
+  // The example, plus an rpgo section: each estimator reads only its own section.
+  test::WriteText(f, "drpgo:\n  epsilon: 1e-10\n  max_iterations: 100000\nrpgo:\n  solver: gradient_descent\n  beta: 0.7\n");
+  const ConfiguredEstimator d = MakeEstimator("drpgo", f);
+  EXPECT_EQ(d.estimator->Name(), "drpgo");
+  EXPECT_NE(d.options_yaml.find("  epsilon: 1e-10\n"), std::string::npos) << d.options_yaml;
+  EXPECT_NE(d.options_yaml.find("  max_iterations: 100000\n"), std::string::npos);
+  EXPECT_NE(d.options_yaml.find("  sigma: 0.3\n"), std::string::npos);  // default in effect
+  const ConfiguredEstimator r = MakeEstimator("rpgo", f);
+  EXPECT_NE(r.options_yaml.find("  solver: gradient_descent\n"), std::string::npos) << r.options_yaml;
+  EXPECT_NE(r.options_yaml.find("  beta: 0.7\n"), std::string::npos);
+  test::WriteText(f, "rpgo:\n  solver: newton\n");
+  EXPECT_NE(ErrorOf([&] { MakeEstimator("rpgo", f); }).find("rpgo: solver must be levenberg_marquardt or gradient_descent"),
+            std::string::npos);
+  test::WriteText(f, "drpgo:\n  beta: 1.5\n");
+  EXPECT_NE(ErrorOf([&] { MakeEstimator("drpgo", f); }).find("beta must be in (0, 1)"), std::string::npos);
+}
+
 TEST(Config, EstimatorRegistry) {
-  ASSERT_FALSE(KnownEstimators().empty());
+  ASSERT_EQ(KnownEstimators().size(), 3u);
   EXPECT_EQ(KnownEstimators()[0].name, "dr");
   const ConfiguredEstimator c = MakeEstimator("dr", std::nullopt);
   EXPECT_EQ(c.estimator->Name(), "dr");

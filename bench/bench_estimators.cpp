@@ -1,0 +1,79 @@
+// Issue targets for the estimators: the mean time of one D-RPGO local solve (Algorithm 1 on
+// G_i(k)) with 1–4 neighbours, and of one `rpgo` step (a warm-started re-solve of G(k)) at
+// k = 50, 100 and 200, on the simple simulator's 5-robot loops with pose measurements.
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "datasets/sim/simple_sim.h"
+#include "estimate/estimators/drpgo.h"
+#include "estimate/estimators/rpgo.h"
+#include "estimate/graph/cost.h"
+
+namespace mrloc {
+namespace {
+
+// G_i(k) for robot i with N neighbours, as DrpgoAgent::Solve builds it: a pose prior per node
+// and one pose measurement i → j per neighbour, all with the default simulator's noise.
+PoseGraphCost LocalGraph(int neighbours, std::vector<SE3>* x, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n(0, 0.05);
+  auto noise = [&] { return (Vec6() << n(rng), n(rng), n(rng), n(rng), n(rng), n(rng)).finished(); };
+  std::vector<SE3> truth{SE3()};
+  for (int j = 1; j <= neighbours; ++j) {
+    truth.emplace_back(SO3::Exp(Vec3(0, 0, 0.7 * j)), Vec3(2.0 * j, std::sin(j), 0.3 * j));
+  }
+  std::vector<CostEdge> edges;
+  x->clear();
+  for (int v = 0; v <= neighbours; ++v) {
+    x->push_back(Retract(truth[v], noise()));  // the prior T̂_0j(k), also the start
+    edges.push_back({kGroundedIndex, v, PoseMeasurement{x->back()}});
+  }
+  for (int j = 1; j <= neighbours; ++j) {
+    edges.push_back({0, j, PoseMeasurement{Retract(truth[0].Inverse() * truth[j], noise())}});
+  }
+  return PoseGraphCost(neighbours + 1, edges);
+}
+
+void BM_DrpgoLocalSolve(benchmark::State& state) {
+  const int neighbours = static_cast<int>(state.range(0));
+  std::vector<std::vector<SE3>> starts(16);
+  std::vector<PoseGraphCost> costs;
+  for (int s = 0; s < 16; ++s) costs.push_back(LocalGraph(neighbours, &starts[s], s));
+  const GradientDescentOptions options = DrpgoOptions{}.Gd();
+  long iterations = 0, solves = 0;
+  for (auto _ : state) {
+    const int s = static_cast<int>(solves++ % 16);
+    std::vector<SE3> x = starts[s];
+    iterations += MinimizeGradientDescent(costs[s], &x, options).iterations;
+    benchmark::DoNotOptimize(x);
+  }
+  state.counters["alg1_iterations"] = static_cast<double>(iterations) / static_cast<double>(solves);
+}
+BENCHMARK(BM_DrpgoLocalSolve)->DenseRange(1, 4)->Unit(benchmark::kMicrosecond);
+
+void BM_RpgoStep(benchmark::State& state) {
+  const int k = static_cast<int>(state.range(0));
+  SimpleSimOptions o;
+  o.steps = k;
+  const MeasurementSet set = SimulateSimple(o, 1);
+  const auto steps = set.RowsByStep();
+  Rpgo before;
+  before.Reset(set.initial);
+  for (int s = 0; s < k; ++s) before.Step({s, steps[s]});
+  long iterations = 0, runs = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    Rpgo rpgo = before;  // G(k−1) solved; time only step k
+    state.ResumeTiming();
+    const StepOutput out = rpgo.Step({k, steps[k]});
+    iterations += out.solves[0].iterations;
+    ++runs;
+  }
+  state.counters["nodes"] = 5.0 * (k + 1);
+  state.counters["lm_iterations"] = static_cast<double>(iterations) / static_cast<double>(runs);
+}
+BENCHMARK(BM_RpgoStep)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace mrloc
