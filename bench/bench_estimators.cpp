@@ -5,7 +5,7 @@
 
 #include <random>
 
-#include "datasets/sim/simple_sim.h"
+#include "datasets/sim/simulator.h"
 #include "estimate/estimators/drpgo.h"
 #include "estimate/estimators/rpgo.h"
 #include "estimate/graph/cost.h"
@@ -54,9 +54,9 @@ BENCHMARK(BM_DrpgoLocalSolve)->DenseRange(1, 4)->Unit(benchmark::kMicrosecond);
 
 void BM_RpgoStep(benchmark::State& state) {
   const int k = static_cast<int>(state.range(0));
-  SimpleSimOptions o;
+  SimOptions o;
   o.steps = k;
-  const MeasurementSet set = SimulateSimple(o, 1);
+  const MeasurementSet set = Simulate(o, 1);
   const auto steps = set.RowsByStep();
   Rpgo before;
   before.Reset(set.initial);

@@ -6,7 +6,7 @@
 #include <filesystem>
 
 #include "datasets/io/measurement_io.h"
-#include "datasets/sim/simple_sim.h"
+#include "datasets/sim/simulator.h"
 #include "estimate/estimators/dr.h"
 #include "estimate/graph/project.h"
 #include "pipeline/commands.h"
@@ -19,10 +19,10 @@ namespace fs = std::filesystem;
 const fs::path& SetDir() {
   static const fs::path dir = [] {
     fs::path d = fs::temp_directory_path() / "mrloc_bench_5x10000";
-    SimpleSimOptions o;
+    SimOptions o;
     o.robots = 5;
     o.steps = 10000;
-    WriteMeasurementSet(d, SimulateSimple(o, 1));
+    WriteMeasurementSet(d, Simulate(o, 1));
     return d;
   }();
   return dir;

@@ -13,7 +13,7 @@
 #include "datasets/io/csv.h"
 #include "datasets/io/measurement_io.h"
 #include "datasets/sim/seed.h"
-#include "datasets/sim/simple_sim.h"
+#include "datasets/sim/simulator.h"
 #include "estimate/common/error.h"
 #include "estimate/graph/project.h"
 #include "evaluate/errors.h"
@@ -251,7 +251,7 @@ EvaluateReport RunEvaluate(const EvaluateRequest& request, const CommandIo& io) 
 
 SimulateReport RunSimulate(const SimulateRequest& request, const CommandIo& io) {
   if (request.trials < 1) throw UsageError("--trials must be >= 1");
-  const SimpleSimOptions options = LoadSimulateOptions(request.config);
+  const SimOptions options = LoadSimulateOptions(request.config);
   fs::create_directories(request.out);
   {
     std::ostringstream y;
@@ -267,7 +267,7 @@ SimulateReport RunSimulate(const SimulateRequest& request, const CommandIo& io) 
   for (int t = 0; t < request.trials; ++t) {
     char name[32];
     std::snprintf(name, sizeof name, "trial_%04d", t);
-    MeasurementSet set = SimulateSimple(options, TrialSeed(request.seed, static_cast<std::uint64_t>(t)));
+    MeasurementSet set = Simulate(options, TrialSeed(request.seed, static_cast<std::uint64_t>(t)));
     *set.meta_yaml += "trial: " + std::to_string(t) + "\nmaster_seed: " + std::to_string(request.seed) + "\n";
     report.inter_robot_rows += static_cast<long>(set.inter_robot.size());
     // Whole trial directories appear atomically: write aside, then rename into place.

@@ -21,21 +21,31 @@ namespace {
 // Every options struct lists its fields once, in a Visit function; the same list reads them
 // from YAML and writes the values in effect.
 template <typename V>
-void Visit(SimpleSimOptions& o, V& v) {
+void Visit(SimOptions& o, V& v) {
   v("robots", o.robots);
   v("steps", o.steps);
   v("dt", o.dt);
+  v("path", o.path);
   v("speed", o.speed);
   v("radius", o.radius);
   v("spacing", o.spacing);
   v("climb", o.climb);
+  v("amplitude", o.amplitude);
+  v("period", o.period);
+  v("path_seed", o.path_seed);
   v("range", o.range);
   v("drop_fraction", o.drop_fraction);
+  v("neighbour_seed", o.neighbour_seed);
   v("both_directions", o.both_directions);
+  v("type", o.type);
+  v("rotation_noise", o.rotation_noise);
   v("odom_rot_sigma", o.odom_rot_sigma);
-  v("odom_trans_sigma", o.odom_trans_sigma);
   v("meas_rot_sigma", o.meas_rot_sigma);
+  v("odom_kappa", o.odom_kappa);
+  v("meas_kappa", o.meas_kappa);
+  v("odom_trans_sigma", o.odom_trans_sigma);
   v("meas_trans_sigma", o.meas_trans_sigma);
+  v("distance_sigma", o.distance_sigma);
   v("initial_rot_sigma", o.initial_rot_sigma);
   v("initial_trans_sigma", o.initial_trans_sigma);
 }
@@ -237,11 +247,11 @@ ConfiguredEstimator MakeEstimator(const std::string& name, const std::optional<f
   throw UsageError("unknown estimator '" + name + "' (known: " + JoinNames(known) + ")");
 }
 
-SimpleSimOptions LoadSimulateOptions(const fs::path& config) {
-  return ReadOptions<SimpleSimOptions>(config, "simulate");
+SimOptions LoadSimulateOptions(const fs::path& config) {
+  return ReadOptions<SimOptions>(config, "simulate");
 }
 
-std::string SimulateOptionsYaml(const SimpleSimOptions& options) {
+std::string SimulateOptionsYaml(const SimOptions& options) {
   return Describe(options, "simulate");
 }
 

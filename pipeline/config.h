@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "datasets/sim/simple_sim.h"
+#include "datasets/sim/simulator.h"
 #include "estimate/estimator.h"
 
 namespace mrloc {
@@ -38,8 +38,8 @@ struct ConfiguredEstimator {
 ConfiguredEstimator MakeEstimator(const std::string& name,
                                   const std::optional<std::filesystem::path>& config);
 
-// Section "simulate" of `config` over the defaults of SimpleSimOptions.
-SimpleSimOptions LoadSimulateOptions(const std::filesystem::path& config);
-std::string SimulateOptionsYaml(const SimpleSimOptions& options);
+// Section "simulate" of `config` over the defaults of SimOptions.
+SimOptions LoadSimulateOptions(const std::filesystem::path& config);
+std::string SimulateOptionsYaml(const SimOptions& options);
 
 }  // namespace mrloc

@@ -7,7 +7,7 @@
 #include "common/test_util.h"
 #include "datasets/io/csv.h"
 #include "datasets/io/measurement_io.h"
-#include "datasets/sim/simple_sim.h"
+#include "datasets/sim/simulator.h"
 
 namespace mrloc {
 namespace {
@@ -15,9 +15,9 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST(MeasurementIo, RoundTripIsBitExact) {
-  SimpleSimOptions o;
+  SimOptions o;
   o.steps = 40;
-  const MeasurementSet a = SimulateSimple(o, 11);
+  const MeasurementSet a = Simulate(o, 11);
   test::TempDir tmp;
   WriteMeasurementSet(tmp / "set", a);
   const MeasurementSet b = ReadMeasurementSet(tmp / "set");

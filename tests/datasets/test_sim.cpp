@@ -9,26 +9,27 @@
 #include "datasets/io/measurement_io.h"
 #include "estimate/common/error.h"
 #include "datasets/sim/seed.h"
-#include "datasets/sim/simple_sim.h"
+#include "datasets/sim/simulator.h"
+#include "datasets/sim/vmf.h"
 
 namespace mrloc {
 namespace {
 
-TEST(SimpleSim, SameSeedSameDataOtherSeedOtherData) {
-  SimpleSimOptions o;
+TEST(Simulator, SameSeedSameDataOtherSeedOtherData) {
+  SimOptions o;
   o.steps = 30;
-  EXPECT_EQ(FormatInterRobot(SimulateSimple(o, 5).inter_robot),
-            FormatInterRobot(SimulateSimple(o, 5).inter_robot));
-  EXPECT_NE(FormatInterRobot(SimulateSimple(o, 5).inter_robot),
-            FormatInterRobot(SimulateSimple(o, 6).inter_robot));
+  EXPECT_EQ(FormatInterRobot(Simulate(o, 5).inter_robot),
+            FormatInterRobot(Simulate(o, 5).inter_robot));
+  EXPECT_NE(FormatInterRobot(Simulate(o, 5).inter_robot),
+            FormatInterRobot(Simulate(o, 6).inter_robot));
 }
 
-TEST(SimpleSim, NoiseFreeMeasurementsMatchTruthAndRange) {
-  SimpleSimOptions o;
+TEST(Simulator, NoiseFreeMeasurementsMatchTruthAndRange) {
+  SimOptions o;
   o.steps = 100;
   o.drop_fraction = 0;
   o.odom_rot_sigma = o.odom_trans_sigma = o.meas_rot_sigma = o.meas_trans_sigma = 0;
-  const MeasurementSet s = SimulateSimple(o, 1);
+  const MeasurementSet s = Simulate(o, 1);
   const PoseTable& truth = *s.truth;
   EXPECT_EQ(s.inter_time.size(), static_cast<std::size_t>(o.robots * o.steps));
   for (const auto& r : s.inter_time) {
@@ -52,18 +53,18 @@ TEST(SimpleSim, NoiseFreeMeasurementsMatchTruthAndRange) {
   }
 }
 
-TEST(SimpleSim, DropFractionIsRespected) {
-  SimpleSimOptions o;
+TEST(Simulator, DropFractionIsRespected) {
+  SimOptions o;
   o.steps = 400;
   o.drop_fraction = 0;
-  const double all = static_cast<double>(SimulateSimple(o, 2).inter_robot.size());
+  const double all = static_cast<double>(Simulate(o, 2).inter_robot.size());
   o.drop_fraction = 0.25;
-  const double kept = static_cast<double>(SimulateSimple(o, 2).inter_robot.size());
+  const double kept = static_cast<double>(Simulate(o, 2).inter_robot.size());
   EXPECT_NEAR(kept / all, 0.75, 0.03);
 }
 
-TEST(SimpleSim, ValidateRejectsBadOptions) {
-  SimpleSimOptions o;
+TEST(Simulator, ValidateRejectsBadOptions) {
+  SimOptions o;
   o.robots = 0;
   EXPECT_THROW(o.Validate(), UsageError);
   o = {};
@@ -80,6 +81,162 @@ TEST(TrialSeed, DistinctAcrossTrialsAndMasters) {
     for (std::uint64_t t = 0; t < 1000; ++t) seeds.insert(TrialSeed(m, t));
   }
   EXPECT_EQ(seeds.size(), 10000u);
+}
+
+}  // namespace
+}  // namespace mrloc
+
+namespace mrloc {
+namespace {
+
+SimOptions NoiseFree(const std::string& path, const std::string& type = "pose") {
+  SimOptions o;
+  o.path = path;
+  o.type = type;
+  o.steps = 120;
+  o.drop_fraction = 0;
+  o.odom_rot_sigma = o.odom_trans_sigma = o.meas_rot_sigma = o.meas_trans_sigma = o.distance_sigma = 0;
+  return o;
+}
+
+class SimPath : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SimPath, NoiseFreeOdometryComposesToTruthAndSpeedIsRespected) {
+  const SimOptions o = NoiseFree(GetParam());
+  const MeasurementSet s = Simulate(o, 3);
+  const PoseTable& truth = *s.truth;
+  for (const auto& r : s.inter_time) {
+    EXPECT_TRUE(r.T_prev_curr.IsApprox(truth.at({r.robot, r.k - 1}).Inverse() * truth.at({r.robot, r.k}), 1e-12));
+  }
+  // Every robot moves about speed·dt per step (set-point walks exactly; curved paths a little
+  // less along the chord, the zig-zag's climb a little more).
+  for (int i = 1; i <= o.robots; ++i) {
+    double travelled = 0;
+    for (int k = 1; k <= o.steps; ++k) {
+      const double d = (truth.at({i, k}).translation() - truth.at({i, k - 1}).translation()).norm();
+      ASSERT_TRUE(std::isfinite(d));
+      travelled += d;
+    }
+    EXPECT_GT(travelled / (o.steps * o.speed * o.dt), 0.7) << GetParam();
+    EXPECT_LT(travelled / (o.steps * o.speed * o.dt), 3.0) << GetParam();
+  }
+  // Body x is along the motion.
+  const SE3& a = truth.at({1, 10});
+  const Vec3 step = truth.at({1, 11}).translation() - a.translation();
+  EXPECT_GT((a.rotation() * Vec3::UnitX()).dot(step.normalized()), 0.5) << GetParam();
+}
+
+INSTANTIATE_TEST_SUITE_P(Paths, SimPath,
+                         ::testing::Values("loops", "zigzag", "setpoint", "parallel", "sinusoid"));
+
+TEST(Simulator, RobotPathsDoNotDependOnTeamSize) {
+  for (const char* path : {"zigzag", "parallel", "sinusoid"}) {
+    SimOptions a = NoiseFree(path), b = a;
+    b.robots = 2;
+    EXPECT_TRUE(SimTrajectory(a, 1).at({1, 77}).IsApprox(SimTrajectory(b, 1).at({1, 77}), 0)) << path;
+    EXPECT_TRUE(SimTrajectory(a, 1).at({2, 77}).IsApprox(SimTrajectory(b, 1).at({2, 77}), 0)) << path;
+  }
+}
+
+TEST(Simulator, ZigzagPathsAreDistinctAndParallelLinesAreParallel) {
+  const PoseTable z = SimTrajectory(NoiseFree("zigzag"), 1);
+  for (int i = 1; i <= 5; ++i) {
+    for (int j = i + 1; j <= 5; ++j) {
+      // Not a translated copy: the lateral offsets between i and j vary over time.
+      double lo = 1e9, hi = -1e9;
+      for (int k = 0; k <= 120; ++k) {
+        const double dy = z.at({j, k}).translation().y() - z.at({i, k}).translation().y();
+        lo = std::min(lo, dy), hi = std::max(hi, dy);
+      }
+      EXPECT_GT(hi - lo, 0.5) << i << " " << j;
+    }
+  }
+  const PoseTable p = SimTrajectory(NoiseFree("parallel"), 1);
+  const Vec3 d1 = p.at({1, 120}).translation() - p.at({1, 0}).translation();
+  const Vec3 d5 = p.at({5, 120}).translation() - p.at({5, 0}).translation();
+  EXPECT_GT(d1.normalized().dot(d5.normalized()), std::cos(0.1));
+}
+
+class SimType : public ::testing::TestWithParam<MeasurementType> {};
+
+TEST_P(SimType, NoiseFreeMeasurementsArePredictedByTruth) {
+  const SimOptions o = NoiseFree("zigzag", std::string(ToString(GetParam())));
+  const MeasurementSet s = Simulate(o, 2);
+  ASSERT_GT(s.inter_robot.size(), 20u);
+  for (const auto& r : s.inter_robot) {
+    ASSERT_EQ(TypeOf(r.z), GetParam());
+    const Measurement want = Predict(GetParam(), s.truth->at({r.observer, r.k}), s.truth->at({r.target, r.k}));
+    // Compare through the projection table: the pose part that this type keeps.
+    std::visit(
+        [&](const auto& z) {
+          using Z = std::decay_t<decltype(z)>;
+          const Z& w = std::get<Z>(want);
+          if constexpr (std::is_same_v<Z, PoseMeasurement>) EXPECT_TRUE(z.T_ij.IsApprox(w.T_ij, 1e-12));
+          else if constexpr (std::is_same_v<Z, OrientationMeasurement>) EXPECT_TRUE(z.R_ij.IsApprox(w.R_ij, 1e-12));
+          else if constexpr (std::is_same_v<Z, PositionMeasurement>) EXPECT_LT((z.t_ij - w.t_ij).norm(), 1e-12);
+          else if constexpr (std::is_same_v<Z, BearingMeasurement>) EXPECT_LT((z.tau_ij - w.tau_ij).norm(), 1e-12);
+          else EXPECT_NEAR(z.d_ij, w.d_ij, 1e-12);
+        },
+        r.z);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Types, SimType, ::testing::ValuesIn(kAllMeasurementTypes),
+                         [](const auto& p) { return std::string(ToString(p.param)); });
+
+std::vector<std::tuple<int, int, int>> Pattern(const MeasurementSet& s) {
+  std::vector<std::tuple<int, int, int>> v;
+  for (const auto& r : s.inter_robot) v.emplace_back(r.k, r.observer, r.target);
+  return v;
+}
+
+TEST(Simulator, NeighbourPatternAndPathsCanBeHeldFixedAcrossTrials) {
+  SimOptions o;
+  o.path = "zigzag";
+  o.steps = 100;
+  EXPECT_NE(Pattern(Simulate(o, 1)), Pattern(Simulate(o, 2)));  // default: drops vary per trial
+  o.neighbour_seed = 7;
+  const MeasurementSet a = Simulate(o, 1), b = Simulate(o, 2);
+  EXPECT_EQ(Pattern(a), Pattern(b));  // same pattern, different noise
+  EXPECT_FALSE(a.inter_time[5].T_prev_curr.IsApprox(b.inter_time[5].T_prev_curr, 1e-9));
+
+  o.path = "setpoint";
+  o.neighbour_seed = -1;
+  EXPECT_FALSE(SimTrajectory(o, 1).at({1, 50}).IsApprox(SimTrajectory(o, 2).at({1, 50}), 1e-6));
+  o.path_seed = 11;
+  EXPECT_TRUE(SimTrajectory(o, 1).at({1, 50}).IsApprox(SimTrajectory(o, 2).at({1, 50}), 0));
+}
+
+TEST(Simulator, VmfOdometryNoiseHasTheRequestedConcentration) {
+  SimOptions o;
+  o.rotation_noise = "vmf";
+  o.odom_kappa = 400;
+  o.steps = 2000;
+  o.robots = 2;
+  const MeasurementSet s = Simulate(o, 5);
+  double sum_w = 0;
+  for (const auto& r : s.inter_time) {
+    const SE3 T = s.truth->at({r.robot, r.k - 1}).Inverse() * s.truth->at({r.robot, r.k});
+    sum_w += std::abs((T.rotation().Inverse() * r.T_prev_curr.rotation()).ToQuaternion().w());
+  }
+  const double n = static_cast<double>(s.inter_time.size());
+  // E[qw] = A₄(κ) = I₂(κ)/I₁(κ) ≈ 0.99625; its standard error here is ~4e-5.
+  EXPECT_NEAR(sum_w / n, VmfMeanResultantLength(400), 2e-4);
+}
+
+TEST(Simulator, ValidateNamesBadChoices) {
+  SimOptions o;
+  o.path = "spiral";
+  EXPECT_THROW(o.Validate(), UsageError);
+  o = {};
+  o.type = "velocity";
+  EXPECT_THROW(o.Validate(), UsageError);
+  o = {};
+  o.rotation_noise = "cauchy";
+  EXPECT_THROW(o.Validate(), UsageError);
+  o = {};
+  o.meas_kappa = 0;
+  EXPECT_THROW(o.Validate(), UsageError);
 }
 
 }  // namespace

@@ -6,7 +6,7 @@
 #include "common/test_util.h"
 #include "estimate/common/error.h"
 #include "datasets/io/measurement_io.h"
-#include "datasets/sim/simple_sim.h"
+#include "datasets/sim/simulator.h"
 #include "estimate/estimators/dr.h"
 
 namespace mrloc {
@@ -38,10 +38,10 @@ TEST(DeadReckoning, EqualsHandComposedChain) {
 }
 
 TEST(DeadReckoning, NoiseFreeSimulationIsExact) {
-  SimpleSimOptions o;
+  SimOptions o;
   o.steps = 500;
   o.odom_rot_sigma = o.odom_trans_sigma = 0;
-  const MeasurementSet set = SimulateSimple(o, 7);
+  const MeasurementSet set = Simulate(o, 7);
   DeadReckoning dr;
   const RunResult r = RunEstimator(dr, set);
   ASSERT_EQ(r.estimates.size(), set.truth->size());

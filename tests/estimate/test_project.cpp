@@ -4,18 +4,18 @@
 
 #include "common/test_util.h"
 #include "datasets/io/measurement_io.h"
-#include "datasets/sim/simple_sim.h"
+#include "datasets/sim/simulator.h"
 #include "estimate/graph/project.h"
 
 namespace mrloc {
 namespace {
 
 MeasurementSet NoiseFree() {
-  SimpleSimOptions o;
+  SimOptions o;
   o.steps = 60;
   o.drop_fraction = 0;
   o.odom_rot_sigma = o.odom_trans_sigma = o.meas_rot_sigma = o.meas_trans_sigma = 0;
-  return SimulateSimple(o, 3);
+  return Simulate(o, 3);
 }
 
 // The quantity of `type` computed from the true poses, as in the spec's table.

@@ -6,7 +6,7 @@
 #include <numbers>
 
 #include "common/test_util.h"
-#include "datasets/sim/simple_sim.h"
+#include "datasets/sim/simulator.h"
 #include "estimate/estimators/dr.h"
 #include "estimate/estimators/drpgo.h"
 #include "estimate/estimators/rpgo.h"
@@ -60,11 +60,11 @@ TEST(RpgoDrpgo, HandCheckedTwoRobotCases) {
 }
 
 MeasurementSet Sim(int robots, int steps, std::uint64_t seed, bool noise = true) {
-  SimpleSimOptions o;
+  SimOptions o;
   o.robots = robots;
   o.steps = steps;
   if (!noise) o.odom_rot_sigma = o.odom_trans_sigma = o.meas_rot_sigma = o.meas_trans_sigma = 0;
-  return SimulateSimple(o, seed);
+  return Simulate(o, seed);
 }
 
 TEST(Drpgo, EqualsDeadReckoningWithoutInterRobotMeasurements) {

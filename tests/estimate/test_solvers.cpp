@@ -6,7 +6,7 @@
 #include <random>
 
 #include "common/test_util.h"
-#include "datasets/sim/simple_sim.h"
+#include "datasets/sim/simulator.h"
 #include "estimate/estimators/rpgo.h"
 #include "estimate/graph/graph.h"
 #include "estimate/graph/project.h"
@@ -15,7 +15,7 @@ namespace mrloc {
 namespace {
 
 MeasurementSet SmallSet(MeasurementType type, bool noise, int steps, std::uint64_t seed) {
-  SimpleSimOptions o;
+  SimOptions o;
   o.robots = 3;
   o.steps = steps;
   o.spacing = 1.0;
@@ -23,7 +23,7 @@ MeasurementSet SmallSet(MeasurementType type, bool noise, int steps, std::uint64
   o.both_directions = true;
   if (!noise) o.odom_rot_sigma = o.odom_trans_sigma = o.meas_rot_sigma = o.meas_trans_sigma = 0;
   else o.odom_rot_sigma = o.meas_rot_sigma = 0.05, o.odom_trans_sigma = o.meas_trans_sigma = 0.05;
-  MeasurementSet s = SimulateSimple(o, seed);
+  MeasurementSet s = Simulate(o, seed);
   return type == MeasurementType::kPose ? s : ProjectMeasurementSet(s, type);
 }
 

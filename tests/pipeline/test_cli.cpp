@@ -6,7 +6,7 @@
 #include "datasets/io/csv.h"
 #include "datasets/io/measurement_io.h"
 #include "datasets/sim/seed.h"
-#include "datasets/sim/simple_sim.h"
+#include "datasets/sim/simulator.h"
 #include "estimate/estimators/dr.h"
 
 namespace mrloc {
@@ -64,10 +64,10 @@ TEST(Cli, EstimateDrWritesEstimatesAndValuesInEffect) {
 
 TEST(Cli, DrpgoWritesChannelCountsAndConvergenceSummary) {
   test::TempDir tmp;
-  SimpleSimOptions o;
+  SimOptions o;
   o.robots = 3;
   o.steps = 20;
-  WriteMeasurementSet(tmp / "set", SimulateSimple(o, 4));
+  WriteMeasurementSet(tmp / "set", Simulate(o, 4));
   test::WriteText(tmp / "c.yaml", "drpgo:\n  epsilon: 1e-10\n");
   const auto r = RunMrloc("estimate " + Q(tmp / "set") + " --estimator drpgo --config " +
                           Q(tmp / "c.yaml") + " --out " + Q(tmp / "d.csv"));
@@ -110,12 +110,12 @@ TEST(Cli, SimulateIsReproduciblePerTrial) {
 }
 
 TEST(Cli, TenRobotsTenThousandStepsDeadReckoningAndProject) {
-  SimpleSimOptions o;
+  SimOptions o;
   o.robots = 10;
   o.steps = 10000;
   o.drop_fraction = 0.9;
   o.both_directions = true;
-  const MeasurementSet set = SimulateSimple(o, 99);
+  const MeasurementSet set = Simulate(o, 99);
   test::TempDir tmp;
   WriteMeasurementSet(tmp / "big", set);
   const auto r = RunMrloc("estimate " + Q(tmp / "big") + " --estimator dr --out " + Q(tmp / "dr.csv"));

@@ -22,11 +22,11 @@ std::string ErrorOf(const std::function<void()>& f) {
 TEST(Config, ReadsSimulateSectionAndWritesValuesInEffect) {
   test::TempDir tmp;
   test::WriteText(tmp / "c.yaml", "# comment\nsimulate:\n  robots: 3\n  range: 5.5\n  both_directions: true\n");
-  const SimpleSimOptions o = LoadSimulateOptions(tmp / "c.yaml");
+  const SimOptions o = LoadSimulateOptions(tmp / "c.yaml");
   EXPECT_EQ(o.robots, 3);
   EXPECT_EQ(o.range, 5.5);
   EXPECT_TRUE(o.both_directions);
-  EXPECT_EQ(o.steps, SimpleSimOptions{}.steps);
+  EXPECT_EQ(o.steps, SimOptions{}.steps);
   const std::string y = SimulateOptionsYaml(o);
   EXPECT_NE(y.find("  robots: 3\n"), std::string::npos);
   EXPECT_NE(y.find("  range: 5.5\n"), std::string::npos);
@@ -39,8 +39,10 @@ TEST(Config, RejectsUnknownKeysSectionsTypesAndInvalidValues) {
   test::WriteText(f, "simulate:\n  robots: 3\n  robtos: 4\n");
   EXPECT_EQ(ErrorOf([&] { LoadSimulateOptions(f); }),
             f.string() + ":3: unknown key 'robtos' in section 'simulate' (known: robots, steps, dt, "
-            "speed, radius, spacing, climb, range, drop_fraction, both_directions, odom_rot_sigma, "
-            "odom_trans_sigma, meas_rot_sigma, meas_trans_sigma, initial_rot_sigma, initial_trans_sigma)");
+            "path, speed, radius, spacing, climb, amplitude, period, path_seed, range, drop_fraction, "
+            "neighbour_seed, both_directions, type, rotation_noise, odom_rot_sigma, meas_rot_sigma, "
+            "odom_kappa, meas_kappa, odom_trans_sigma, meas_trans_sigma, distance_sigma, "
+            "initial_rot_sigma, initial_trans_sigma)");
   test::WriteText(f, "simulate:\n  robots: three\n");
   EXPECT_EQ(ErrorOf([&] { LoadSimulateOptions(f); }),
             f.string() + ":2: simulate.robots: expected a whole number, got 'three'");

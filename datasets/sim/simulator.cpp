@@ -1,0 +1,248 @@
+#include "datasets/sim/simulator.h"
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <sstream>
+
+#include "datasets/io/csv.h"
+#include "datasets/sim/seed.h"
+#include "datasets/sim/vmf.h"
+#include "estimate/common/error.h"
+
+namespace mrloc {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// Body frame from a velocity: x along v, z as close to world up as v allows.
+SO3 HeadingFromVelocity(const Vec3& v, const SO3& fallback) {
+  if (v.norm() < 1e-12) return fallback;
+  const Vec3 x = v.normalized();
+  Vec3 y = Vec3::UnitZ().cross(x);
+  if (y.norm() < 1e-9) y = Vec3::UnitY();  // moving straight up
+  y.normalize();
+  Mat3 R;
+  R << x, y, x.cross(y);
+  return SO3::FromMatrix(R);
+}
+
+// Triangle wave with period 1 and range [−1, 1], and its derivative.
+double Tri(double s) {
+  const double f = s - std::floor(s);
+  return f < 0.5 ? 4 * f - 1 : 3 - 4 * f;
+}
+double TriSlope(double s) { return (s - std::floor(s)) < 0.5 ? 4.0 : -4.0; }
+
+// Closed-form paths: position and velocity of robot i (0-based) at time t.
+void AnalyticPath(const SimOptions& o, int i, double t, Vec3* p, Vec3* v) {
+  // Robot i's path does not depend on the team size (Fig. 5 compares teams of 1..5).
+  const double lateral = o.spacing * i;
+  if (o.path == "loops") {
+    const double w = o.speed / o.radius;
+    const double a = w * t + 2 * kPi * i / o.robots;
+    *p = Vec3(o.spacing * i + o.radius * std::cos(a), o.radius * std::sin(a), 1 + o.climb * std::sin(2 * a));
+    *v = Vec3(-o.radius * w * std::sin(a), o.radius * w * std::cos(a), 2 * w * o.climb * std::cos(2 * a));
+  } else if (o.path == "zigzag") {
+    // Distinct zig-zags: each robot its own lateral and vertical period and phase.
+    const double P = o.period * (1 + 0.15 * i), Q = 1.7 * o.period * (1 + 0.1 * i);
+    const double phase = 0.2 * i;
+    *p = Vec3(o.speed * t, lateral + o.amplitude * Tri(t / P + phase), 1 + o.climb * Tri(t / Q + phase));
+    *v = Vec3(o.speed, o.amplitude * TriSlope(t / P + phase) / P, o.climb * TriSlope(t / Q + phase) / Q);
+  } else if (o.path == "sinusoid") {
+    const double w = 2 * kPi / o.period, phase = 0.7 * i;
+    *p = Vec3(o.speed * t, lateral + o.amplitude * std::sin(w * t + phase), 1 + o.climb * std::sin(0.5 * w * t + phase));
+    *v = Vec3(o.speed, o.amplitude * w * std::cos(w * t + phase), 0.5 * w * o.climb * std::cos(0.5 * w * t + phase));
+  } else {  // parallel: straight lines, headings a little apart
+    const double heading = 0.01 * i;
+    const Vec3 dir(std::cos(heading), std::sin(heading), 0);
+    *p = Vec3(0, lateral, 0.3) + o.speed * t * dir;
+    *v = o.speed * dir;
+  }
+}
+
+// Sec. 6.4: every robot steps `speed·dt`, towards a moving set point with a probability that
+// grows with its distance from it (min(1, d / (2·radius))), in a random direction otherwise.
+std::vector<std::vector<Vec3>> SetpointPaths(const SimOptions& o, std::mt19937_64& rng) {
+  std::normal_distribution<double> n(0, 1);
+  std::uniform_real_distribution<double> uniform(0, 1);
+  std::vector<std::vector<Vec3>> pos(o.robots);
+  for (int i = 0; i < o.robots; ++i) {
+    pos[i].push_back(Vec3(o.spacing * i, 0, 1) + Vec3(n(rng), n(rng), 0.2 * n(rng)));
+  }
+  const double step = o.speed * o.dt;
+  for (int k = 1; k <= o.steps; ++k) {
+    const double a = o.speed / (2 * o.radius) * k * o.dt;  // the set point orbits slowly
+    const Vec3 target(2 * o.radius * std::cos(a), 2 * o.radius * std::sin(a), 1 + o.climb * std::sin(3 * a));
+    for (int i = 0; i < o.robots; ++i) {
+      const Vec3& p = pos[i].back();
+      const Vec3 to = target - p;
+      Vec3 dir;
+      if (uniform(rng) < std::min(1.0, to.norm() / (2 * o.radius)) && to.norm() > 1e-9) {
+        dir = to.normalized();
+      } else {
+        dir = Vec3(n(rng), n(rng), 0.3 * n(rng)).normalized();
+      }
+      pos[i].push_back(p + step * dir);
+    }
+  }
+  return pos;
+}
+
+SO3 RotationNoise(const std::string& model, double sigma, double kappa, std::mt19937_64& rng) {
+  if (model == "vmf") return SampleVmfRotation(kappa, rng);
+  std::normal_distribution<double> n(0, 1);
+  return SO3::Exp(sigma * Vec3(n(rng), n(rng), n(rng)));
+}
+
+Vec3 Gauss3(double sigma, std::mt19937_64& rng) {
+  std::normal_distribution<double> n(0, sigma > 0 ? sigma : 1);
+  return sigma > 0 ? Vec3(n(rng), n(rng), n(rng)) : Vec3::Zero();
+}
+
+}  // namespace
+
+void SimOptions::Validate() const {
+  auto fail = [](const std::string& what) { throw UsageError("simulate: " + what); };
+  if (robots < 1 || robots > 100) fail("robots must be in 1..100");
+  if (steps < 0) fail("steps must be >= 0");
+  if (!(dt > 0)) fail("dt must be > 0");
+  if (path != "loops" && path != "zigzag" && path != "setpoint" && path != "parallel" && path != "sinusoid") {
+    fail("path must be loops, zigzag, setpoint, parallel or sinusoid, not '" + path + "'");
+  }
+  if (!ParseMeasurementType(type)) {
+    fail("type must be pose, orientation, position, bearing or distance, not '" + type + "'");
+  }
+  if (rotation_noise != "gaussian" && rotation_noise != "vmf") {
+    fail("rotation_noise must be gaussian or vmf, not '" + rotation_noise + "'");
+  }
+  if (!(speed > 0)) fail("speed must be > 0");
+  if (!(radius > 0) || !(period > 0)) fail("radius and period must be > 0");
+  if (!(spacing >= 0) || !(climb >= 0) || !(range >= 0) || !(amplitude >= 0)) {
+    fail("spacing, climb, amplitude and range must be >= 0");
+  }
+  if (!(drop_fraction >= 0 && drop_fraction <= 1)) fail("drop_fraction must be in [0, 1]");
+  if (!(odom_kappa > 0) || !(meas_kappa > 0)) fail("odom_kappa and meas_kappa must be > 0");
+  for (double s : {odom_rot_sigma, odom_trans_sigma, meas_rot_sigma, meas_trans_sigma, distance_sigma,
+                   initial_rot_sigma, initial_trans_sigma}) {
+    if (!(s >= 0) || !std::isfinite(s)) fail("noise standard deviations must be finite and >= 0");
+  }
+}
+
+PoseTable SimTrajectory(const SimOptions& o, std::uint64_t seed) {
+  PoseTable truth;
+  if (o.path == "setpoint") {
+    std::mt19937_64 path_rng(o.path_seed >= 0 ? SplitMix64(static_cast<std::uint64_t>(o.path_seed))
+                                              : SplitMix64(seed ^ 0x70617468ULL));
+    const auto pos = SetpointPaths(o, path_rng);
+    for (int i = 0; i < o.robots; ++i) {
+      SO3 R;
+      for (int k = 0; k <= o.steps; ++k) {
+        const Vec3 v = k < o.steps ? Vec3(pos[i][k + 1] - pos[i][k]) : Vec3(pos[i][k] - pos[i][k - (k > 0)]);
+        R = HeadingFromVelocity(v, R);
+        truth[{i + 1, k}] = SE3(R, pos[i][k]);
+      }
+    }
+    return truth;
+  }
+  for (int i = 0; i < o.robots; ++i) {
+    for (int k = 0; k <= o.steps; ++k) {
+      Vec3 p, v;
+      AnalyticPath(o, i, k * o.dt, &p, &v);
+      truth[{i + 1, k}] = SE3(HeadingFromVelocity(v, SO3()), p);
+    }
+  }
+  return truth;
+}
+
+MeasurementSet Simulate(const SimOptions& o, std::uint64_t seed) {
+  o.Validate();
+  std::mt19937_64 rng(seed);
+  std::mt19937_64 drop_rng(o.neighbour_seed >= 0 ? SplitMix64(static_cast<std::uint64_t>(o.neighbour_seed))
+                                                 : SplitMix64(seed ^ 0x64726f70ULL));
+  std::uniform_real_distribution<double> uniform(0, 1);
+  const MeasurementType type = *ParseMeasurementType(o.type);
+  MeasurementSet set;
+  PoseTable truth = SimTrajectory(o, seed);
+  for (int i = 1; i <= o.robots; ++i) {
+    const SE3& T = truth[{i, 0}];
+    set.initial[i] = SE3(T.rotation() * RotationNoise("gaussian", o.initial_rot_sigma, 1, rng),
+                         T.translation() + Gauss3(o.initial_trans_sigma, rng));
+  }
+  for (int k = 0; k <= o.steps; ++k) {
+    if (k > 0) {
+      for (int i = 1; i <= o.robots; ++i) {
+        const SE3 T = truth[{i, k - 1}].Inverse() * truth[{i, k}];
+        const SO3 dR = RotationNoise(o.rotation_noise, o.odom_rot_sigma, o.odom_kappa, rng);
+        set.inter_time.push_back({k, i, SE3(T.rotation() * dR, T.translation() + Gauss3(o.odom_trans_sigma, rng)), 0});
+      }
+    }
+    for (int i = 1; i <= o.robots; ++i) {
+      for (int j = 1; j <= o.robots; ++j) {
+        if (i == j || (!o.both_directions && j < i)) continue;
+        const SE3& Ti = truth[{i, k}];
+        const SE3& Tj = truth[{j, k}];
+        if ((Ti.translation() - Tj.translation()).norm() >= o.range) continue;
+        if (uniform(drop_rng) < o.drop_fraction) continue;
+        const SE3 T_ij = Ti.Inverse() * Tj;
+        Measurement z;
+        switch (type) {
+          case MeasurementType::kPose:
+            z = PoseMeasurement{SE3(T_ij.rotation() * RotationNoise(o.rotation_noise, o.meas_rot_sigma, o.meas_kappa, rng),
+                                    T_ij.translation() + Gauss3(o.meas_trans_sigma, rng))};
+            break;
+          case MeasurementType::kOrientation:
+            z = OrientationMeasurement{T_ij.rotation() *
+                                       RotationNoise(o.rotation_noise, o.meas_rot_sigma, o.meas_kappa, rng)};
+            break;
+          case MeasurementType::kPosition:
+            z = PositionMeasurement{T_ij.translation() + Gauss3(o.meas_trans_sigma, rng)};
+            break;
+          case MeasurementType::kBearing: {
+            const Vec3 tau = T_ij.translation().normalized();
+            z = BearingMeasurement{(RotationNoise(o.rotation_noise, o.meas_rot_sigma, o.meas_kappa, rng) * tau).normalized()};
+            break;
+          }
+          case MeasurementType::kDistance: {
+            std::normal_distribution<double> n(0, 1);
+            z = DistanceMeasurement{std::max(0.0, T_ij.translation().norm() + o.distance_sigma * n(rng))};
+            break;
+          }
+        }
+        set.inter_robot.push_back({k, i, j, z, 0});
+      }
+    }
+  }
+  set.truth = std::move(truth);
+  const auto f = [](double v) { return FormatDouble(v); };
+  std::ostringstream meta;
+  meta << "# mrloc measurement set (docs/formats.md §2)\n"
+       << "generator: mrloc simulate\n"
+       << "path: " << o.path << "\n"
+       << "robots: " << o.robots << "\n"
+       << "steps: " << o.steps + 1 << "  # k = 0.." << o.steps << "\n"
+       << "dt: " << f(o.dt) << "\n"
+       << "seed: " << seed << "\n"
+       << "type: " << o.type << "\n"
+       << "noise:\n"
+       << "  rotation: " << o.rotation_noise << "  # right-multiplied noise rotation\n";
+  if (o.rotation_noise == "vmf") {
+    meta << "  odom_kappa: " << f(o.odom_kappa) << "\n  meas_kappa: " << f(o.meas_kappa) << "\n";
+  } else {
+    meta << "  odom_rot_sigma: " << f(o.odom_rot_sigma) << "\n  meas_rot_sigma: " << f(o.meas_rot_sigma) << "\n";
+  }
+  meta << "  odom_trans_sigma: " << f(o.odom_trans_sigma) << "\n"
+       << "  meas_trans_sigma: " << f(o.meas_trans_sigma) << "\n"
+       << "  distance_sigma: " << f(o.distance_sigma) << "\n"
+       << "  initial_rot_sigma: " << f(o.initial_rot_sigma) << "\n"
+       << "  initial_trans_sigma: " << f(o.initial_trans_sigma) << "\n"
+       << "range: " << f(o.range) << "\n"
+       << "drop_fraction: " << f(o.drop_fraction) << "\n"
+       << "neighbour_seed: " << o.neighbour_seed << "\n"
+       << "path_seed: " << o.path_seed << "\n";
+  set.meta_yaml = meta.str();
+  return set;
+}
+
+}  // namespace mrloc

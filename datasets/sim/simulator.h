@@ -1,0 +1,75 @@
+// The scenario simulator: r robots on 3D paths, noisy inter-time poses, and inter-robot
+// measurements of one type between robots within range. It writes the spec's measurement set
+// with truth.csv and meta.yaml. It covers the scenarios of Knuth & Barooah Sec. 6–7:
+//
+//   path      what                                                   paper
+//   loops     interleaved 3D loops (mrloc's default sample)           –
+//   zigzag    five distinct 3D zig-zags, side by side                 Fig. 3(a), Sec. 6.1–6.2
+//   setpoint  random walks that tend to a moving set point            Sec. 6.4, Fig. 10(a)
+//   parallel  straight, roughly parallel lines                        Sec. 7
+//   sinusoid  3D sinusoids                                            Sec. 6.3
+//
+// Body x points along the velocity, body z as close to world up as the velocity allows.
+//
+// Neighbour rule (Sec. 6.1): robots closer than `range` can measure each other, and a fraction
+// `drop_fraction` of those potential measurements is dropped at random.
+//
+// Noise: a measured rotation is the true one right-multiplied by a noise rotation, drawn either
+// from VMF(identity, κ) on unit quaternions (Wood's exact sampler, vmf.h) or as Exp(n) with
+// Gaussian n. Translations get additive Gaussian noise. A bearing is rotated by a noise rotation
+// of the inter-robot model, and a distance gets Gaussian noise (then clamped at 0).
+//
+// Randomness comes from three streams: the noise of each trial (its seed), the drop pattern and
+// the random paths. The last two can be held fixed across trials (`neighbour_seed`,
+// `path_seed`), as the paper does, so that only the noise varies from run to run. The streams
+// use std::mt19937_64 and libstdc++'s distributions, so a seed reproduces a trial exactly with
+// the same standard library.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "estimate/graph/measurement_set.h"
+
+namespace mrloc {
+
+struct SimOptions {
+  int robots = 5;                   // team size r (1..100)
+  int steps = 200;                  // last step K; the set has steps 0..K
+  double dt = 0.2;                  // seconds per step
+  std::string path = "loops";       // loops | zigzag | setpoint | parallel | sinusoid
+  double speed = 0.5;               // m/s along each path
+  double radius = 4.0;              // loops: loop radius (m); setpoint: set-point orbit radius
+  double spacing = 3.0;             // m between neighbouring robots' paths (across the motion)
+  double climb = 0.5;               // m, amplitude of the vertical motion
+  double amplitude = 2.0;           // zigzag, sinusoid: m, amplitude of the lateral motion
+  double period = 20.0;             // zigzag, sinusoid: s, period of the lateral motion
+  std::int64_t path_seed = -1;      // setpoint: >= 0 holds the random paths fixed across trials
+  double range = 7.0;               // m; robots closer than this can measure each other
+  double drop_fraction = 0.25;      // fraction of the potential inter-robot measurements dropped
+  std::int64_t neighbour_seed = -1; // >= 0 holds the drop pattern fixed across trials
+  bool both_directions = false;     // if true, i→j and j→i are separate potential measurements
+  std::string type = "pose";        // inter-robot measurement type written
+  std::string rotation_noise = "gaussian";  // gaussian | vmf
+  double odom_rot_sigma = 0.01;     // gaussian: rad per axis, inter-time rotation noise
+  double meas_rot_sigma = 0.01;     // gaussian: rad per axis, inter-robot rotation and bearing noise
+  double odom_kappa = 1e4;          // vmf: concentration of the inter-time rotation noise
+  double meas_kappa = 1e4;          // vmf: concentration of the inter-robot rotation and bearing noise
+  double odom_trans_sigma = 0.01;   // m per axis, inter-time translation noise
+  double meas_trans_sigma = 0.01;   // m per axis, inter-robot translation noise
+  double distance_sigma = 0.01;     // m, inter-robot distance noise
+  double initial_rot_sigma = 0;     // rad per axis, noise of initial.csv about the truth
+  double initial_trans_sigma = 0;   // m per axis, noise of initial.csv about the truth
+
+  // Throws UsageError naming the first bad field.
+  void Validate() const;
+};
+
+// The true trajectory T_0i(k) of every robot, k = 0..K. `seed` drives the random paths
+// (setpoint) unless path_seed >= 0.
+PoseTable SimTrajectory(const SimOptions& options, std::uint64_t seed);
+
+// One trial. `seed` drives the noise, and the drops and paths unless their seeds are fixed.
+MeasurementSet Simulate(const SimOptions& options, std::uint64_t seed);
+
+}  // namespace mrloc
