@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "estimate/common/error.h"
+#include "pipeline/batch.h"
 #include "pipeline/commands.h"
 #include "pipeline/config.h"
 #include "pipeline/progress.h"
@@ -72,6 +73,25 @@ int Main(int argc, char** argv) {
   c_sim->add_option("--out", sim.out, "output directory")->required();
   c_sim->add_option("--seed", sim.seed, "master seed; trial t uses a seed derived from it");
 
+  BatchRequest batch;
+  std::string batch_config;
+  auto* c_batch = app.add_subcommand(
+      "batch", "Run estimators on many trials (in parallel, resumable), then aggregate per-step "
+               "bias, std and RMS across trials with 95% bootstrap intervals (summary.csv, summary.md).");
+  c_batch->add_option("TRIAL_DIR", batch.trials, "measurement sets, each with truth.csv")->required();
+  c_batch->add_option("--out", batch.out, "output directory")->required();
+  c_batch->add_option("--estimators", batch.estimators, "estimators to run (default dr,drpgo)")->delimiter(',');
+  c_batch->add_option("--variants", batch.variants,
+                      "as-is (default), or pose/orientation/position/bearing/distance projections")
+      ->delimiter(',');
+  c_batch->add_option("--config", batch_config, "YAML file with estimator sections");
+  c_batch->add_option("--jobs", batch.jobs, "worker threads (default: every core)")->check(CLI::NonNegativeNumber);
+  c_batch->add_option("--bootstrap", batch.bootstrap, "bootstrap replicates (default 200; 0: no intervals)")
+      ->check(CLI::NonNegativeNumber);
+  c_batch->add_option("--seed", batch.seed, "seed of the bootstrap weights");
+  c_batch->add_option("--steps", batch.table_steps, "steps of summary.md")->delimiter(',');
+  c_batch->add_option("--robot", batch.table_robot, "robot of summary.md (default 1)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -94,6 +114,13 @@ int Main(int argc, char** argv) {
   } else if (c_eval->parsed()) {
     const EvaluateReport r = RunEvaluate(eval, io);
     std::cout << r.markdown;
+  } else if (c_batch->parsed()) {
+    if (!batch_config.empty()) batch.config = batch_config;
+    const BatchReport r = RunBatch(batch, io);
+    std::cout << r.markdown;
+    info << "mrloc batch: " << r.trials << " trials, " << r.runs << " runs done, " << r.skipped
+         << " already done, " << r.failures.size() << " failed -> " << batch.out.string() << "\n";
+    if (!r.failures.empty()) return 1;
   } else if (c_sim->parsed()) {
     const SimulateReport r = RunSimulate(sim, io);
     info << "mrloc simulate: " << r.trials << " trial(s), " << r.inter_robot_rows

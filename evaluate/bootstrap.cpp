@@ -1,0 +1,101 @@
+#include "evaluate/bootstrap.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "estimate/common/check.h"
+
+namespace mrloc {
+
+namespace {
+
+std::uint64_t Mix(std::uint64_t x) {  // SplitMix64 finaliser
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+// Percentile p of v (sorted in place), linear interpolation.
+double Percentile(std::vector<double>& v, double p) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  const double pos = p * static_cast<double>(v.size() - 1);
+  const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+}  // namespace
+
+BootstrapStatistics::BootstrapStatistics(int replicates, std::uint64_t seed)
+    : replicates_(replicates), seed_(seed) {
+  MRLOC_CHECK(replicates >= 0, "replicates " << replicates);
+}
+
+int BootstrapStatistics::Weight(std::uint64_t seed, std::uint64_t trial, int replicate) {
+  // Inverse-CDF Poisson(1) draw from one uniform.
+  const std::uint64_t h = Mix(Mix(Mix(seed) ^ trial) ^ static_cast<std::uint64_t>(replicate));
+  const double u = static_cast<double>(h >> 11) * 0x1.0p-53;
+  double p = std::exp(-1.0), cdf = p;
+  int k = 0;
+  while (u > cdf && k < 20) {
+    ++k;
+    p /= k;
+    cdf += p;
+  }
+  return k;
+}
+
+void BootstrapStatistics::AddTrial(std::uint64_t trial, const std::vector<PoseError>& errors) {
+  point_.Add(errors);
+  if (replicates_ == 0) return;
+  std::vector<int> w(replicates_);
+  for (int b = 0; b < replicates_; ++b) w[b] = Weight(seed_, trial, b);
+  for (const PoseError& e : errors) {
+    Acc& a = acc_[e.id];
+    if (a.w.empty()) {
+      for (auto* v : {&a.w, &a.sx, &a.sy, &a.sz, &a.sq}) v->assign(replicates_, 0.0);
+    }
+    const double sq = e.e_t.squaredNorm();
+    for (int b = 0; b < replicates_; ++b) {
+      if (w[b] == 0) continue;
+      a.w[b] += w[b];
+      a.sx[b] += w[b] * e.e_t.x();
+      a.sy[b] += w[b] * e.e_t.y();
+      a.sz[b] += w[b] * e.e_t.z();
+      a.sq[b] += w[b] * sq;
+    }
+  }
+}
+
+std::vector<BootstrapStatistics::Row> BootstrapStatistics::Rows() const {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<Row> rows;
+  for (const ErrorStatistics::Row& p : point_.Rows()) {
+    Row r;
+    r.point = p;
+    r.bias_lo = r.bias_hi = r.std_lo = r.std_hi = r.rms_lo = r.rms_hi = nan;
+    auto it = acc_.find(p.id);
+    if (it != acc_.end()) {
+      const Acc& a = it->second;
+      std::vector<double> bias, std, rms;
+      for (int b = 0; b < replicates_; ++b) {
+        const double W = a.w[b];
+        if (W <= 0) continue;
+        const Vec3 mean(a.sx[b] / W, a.sy[b] / W, a.sz[b] / W);
+        bias.push_back(mean.norm());
+        rms.push_back(std::sqrt(a.sq[b] / W));
+        if (W > 1) std.push_back(std::sqrt(std::max(0.0, (a.sq[b] - W * mean.squaredNorm()) / (W - 1))));
+      }
+      r.bias_lo = Percentile(bias, 0.025), r.bias_hi = Percentile(bias, 0.975);
+      r.std_lo = Percentile(std, 0.025), r.std_hi = Percentile(std, 0.975);
+      r.rms_lo = Percentile(rms, 0.025), r.rms_hi = Percentile(rms, 0.975);
+    }
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+}  // namespace mrloc

@@ -1,0 +1,187 @@
+#include "pipeline/batch.h"
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <mutex>
+#include <ostream>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "datasets/io/csv.h"
+#include "datasets/io/measurement_io.h"
+#include "estimate/common/error.h"
+#include "estimate/graph/project.h"
+#include "evaluate/bootstrap.h"
+#include "pipeline/config.h"
+#include "pipeline/progress.h"
+
+namespace mrloc {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+  std::size_t trial;
+  std::string variant;
+  std::string estimator;
+};
+
+fs::path RunPath(const BatchRequest& r, const Run& run) {
+  return r.out / "runs" / r.trials[run.trial].filename() / run.variant / (run.estimator + ".csv");
+}
+
+MeasurementSet Variant(const fs::path& dir, const std::string& variant) {
+  MeasurementSet set = ReadMeasurementSet(dir);
+  if (variant == "as-is" || variant == "pose") return set;
+  return ProjectMeasurementSet(set, *ParseMeasurementType(variant));
+}
+
+std::string Cell(double v) { return std::isfinite(v) ? FormatDouble(v) : ""; }
+
+}  // namespace
+
+BatchReport RunBatch(const BatchRequest& request, const CommandIo& io) {
+  if (request.trials.empty()) throw UsageError("batch: no trials given");
+  if (request.estimators.empty()) throw UsageError("batch: no estimators given");
+  for (const std::string& v : request.variants) {
+    if (v != "as-is" && !ParseMeasurementType(v)) {
+      throw UsageError("batch: variant must be as-is, pose, orientation, position, bearing or distance, not '" + v + "'");
+    }
+  }
+  std::set<std::string> names;
+  for (const fs::path& t : request.trials) {
+    if (!names.insert(t.filename().string()).second) {
+      throw UsageError("batch: two trials are named '" + t.filename().string() + "'");
+    }
+    std::error_code ec;
+    if (!fs::exists(t / "truth.csv", ec)) throw InputError(t / "truth.csv", 0, "batch needs the truth of every trial");
+  }
+  // Fail fast on bad estimator names or options, before any work.
+  std::ostringstream options;
+  for (const std::string& e : request.estimators) options << MakeEstimator(e, request.config).options_yaml;
+
+  std::vector<Run> runs;
+  for (std::size_t t = 0; t < request.trials.size(); ++t) {
+    for (const auto& v : request.variants) {
+      for (const auto& e : request.estimators) runs.push_back({t, v, e});
+    }
+  }
+  BatchReport report;
+  report.trials = static_cast<int>(request.trials.size());
+  std::vector<const Run*> todo;
+  for (const Run& r : runs) {
+    std::error_code ec;
+    if (fs::exists(RunPath(request, r), ec)) ++report.skipped;
+    else todo.push_back(&r);
+  }
+
+  std::ostream* log = io.log;
+  std::mutex mu;
+  Progress progress("batch", static_cast<long>(todo.size()), log ? *log : std::cerr, io.terminal, log == nullptr);
+  std::atomic<std::size_t> next{0};
+  long done = 0;
+  auto worker = [&] {
+    while (true) {
+      const std::size_t i = next++;
+      if (i >= todo.size()) return;
+      const Run& run = *todo[i];
+      std::string failure;
+      try {
+        const MeasurementSet set = Variant(request.trials[run.trial], run.variant);
+        ConfiguredEstimator est = MakeEstimator(run.estimator, request.config);
+        WritePoseTable(RunPath(request, run), RunEstimator(*est.estimator, set).estimates);
+      } catch (const std::exception& e) {
+        failure = request.trials[run.trial].string() + " " + run.variant + "/" + run.estimator + ": " + e.what();
+      }
+      std::lock_guard lock(mu);
+      if (!failure.empty()) {
+        report.failures.push_back(failure);
+        if (log) *log << "warning: " << failure << "\n";
+      }
+      progress.Update(++done);
+    }
+  };
+  int jobs = request.jobs > 0 ? request.jobs : static_cast<int>(std::thread::hardware_concurrency());
+  jobs = std::max(1, std::min<int>(jobs, static_cast<int>(std::max<std::size_t>(1, todo.size()))));
+  std::vector<std::thread> pool;
+  for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
+  for (auto& th : pool) th.join();
+  progress.Finish();
+  report.runs = static_cast<long>(todo.size() - report.failures.size());
+
+  // Aggregate: one (variant, estimator) group at a time, trials in order.
+  std::string summary =
+      "variant,estimator,k,robot,n,bias,bias_lo,bias_hi,std,std_lo,std_hi,rms,rms_lo,rms_hi\n";
+  std::string md;
+  int last_step = 0;
+  std::vector<std::pair<std::string, std::vector<BootstrapStatistics::Row>>> groups;
+  for (const auto& v : request.variants) {
+    for (const auto& e : request.estimators) {
+      BootstrapStatistics stats(request.bootstrap, request.seed);
+      for (std::size_t t = 0; t < request.trials.size(); ++t) {
+        const fs::path p = RunPath(request, {t, v, e});
+        std::error_code ec;
+        if (!fs::exists(p, ec)) continue;  // failed: reported above
+        const std::vector<PoseError> errors =
+            ComputeErrors(ReadPoseTable(request.trials[t] / "truth.csv"), ReadPoseTable(p));
+        stats.AddTrial(t, errors);
+      }
+      const auto rows = stats.Rows();
+      CsvLineWriter w(&summary);
+      for (const auto& r : rows) {
+        const auto& q = r.point;
+        last_step = std::max(last_step, q.id.k);
+        w.Str(v).Str(e).Int(q.id.k).Int(q.id.robot).Int(q.n);
+        w.Str(Cell(q.bias)).Str(Cell(r.bias_lo)).Str(Cell(r.bias_hi));
+        w.Str(Cell(q.std)).Str(Cell(r.std_lo)).Str(Cell(r.std_hi));
+        w.Str(Cell(q.rms)).Str(Cell(r.rms_lo)).Str(Cell(r.rms_hi)).End();
+      }
+      groups.emplace_back(v + "/" + e, rows);
+    }
+  }
+  WriteFileAtomic(request.out / "summary.csv", summary);
+
+  const std::vector<int> steps = request.table_steps.empty() ? DefaultTableSteps(last_step) : request.table_steps;
+  const std::set<int> wanted(steps.begin(), steps.end());
+  md = "Robot " + std::to_string(request.table_robot) + ", position error over " +
+       std::to_string(report.trials) + " trials: bias ‖E[e]‖, std √tr Cov(e), RMS, each with its 95% " +
+       "bootstrap interval (Knuth & Barooah 2013, Sec. 6).\n\n"
+       "| variant/estimator | k | n | bias [m] | std [m] | RMS [m] |\n|---|---:|---:|---:|---:|---:|\n";
+  char buf[320];
+  for (const auto& [name, rows] : groups) {
+    for (const auto& r : rows) {
+      if (r.point.id.robot != request.table_robot || !wanted.count(r.point.id.k)) continue;
+      std::snprintf(buf, sizeof buf, "| %s | %d | %ld | %.4g [%.4g, %.4g] | %.4g [%.4g, %.4g] | %.4g [%.4g, %.4g] |\n",
+                    name.c_str(), r.point.id.k, r.point.n, r.point.bias, r.bias_lo, r.bias_hi, r.point.std,
+                    r.std_lo, r.std_hi, r.point.rms, r.rms_lo, r.rms_hi);
+      md += buf;
+    }
+  }
+  report.markdown = md;
+  WriteFileAtomic(request.out / "summary.md", md);
+
+  std::string failures = "trial_variant_estimator_error\n";
+  for (const auto& f : report.failures) failures += f + "\n";
+  WriteFileAtomic(request.out / "failures.csv", failures);
+  std::ostringstream y;
+  y << "# mrloc batch: the values in effect\n"
+    << "trials: " << report.trials << "\n"
+    << "variants: [";
+  for (std::size_t i = 0; i < request.variants.size(); ++i) y << (i ? ", " : "") << request.variants[i];
+  y << "]\nestimators:\n";
+  std::istringstream opts(options.str());
+  for (std::string line; std::getline(opts, line);) y << "  " << line << "\n";
+  y << "bootstrap_replicates: " << request.bootstrap << "\n"
+    << "bootstrap_seed: " << request.seed << "\n"
+    << "runs_done: " << report.runs << "\n"
+    << "runs_skipped_as_already_done: " << report.skipped << "\n"
+    << "runs_failed: " << report.failures.size() << "\n";
+  WriteFileAtomic(request.out / "batch.yaml", y.str());
+  return report;
+}
+
+}  // namespace mrloc

@@ -1,0 +1,44 @@
+// `mrloc batch`: run estimators on many trials, in parallel and resumably, then aggregate the
+// per-step bias, std and RMS across trials with 95% bootstrap intervals (Knuth & Barooah Sec. 6).
+//
+// Each (trial, variant, estimator) run writes OUT/runs/TRIAL/VARIANT/ESTIMATOR.csv atomically;
+// a rerun after an interrupt skips the runs whose file exists, so no run is lost or repeated.
+// A variant is the measurement set as given ("as-is") or its projection to a measurement type.
+// A failed run is reported (OUT/failures.csv, stderr) and the others go on. The aggregation is
+// a second pass over the files, one group at a time, so memory does not grow with the trials.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pipeline/commands.h"
+
+namespace mrloc {
+
+struct BatchRequest {
+  std::vector<std::filesystem::path> trials;  // measurement sets, each with truth.csv
+  std::filesystem::path out;
+  std::vector<std::string> estimators{"dr", "drpgo"};
+  std::vector<std::string> variants{"as-is"};  // as-is | pose | orientation | position | bearing | distance
+  std::optional<std::filesystem::path> config; // estimator options
+  int jobs = 0;                                // worker threads; 0 = every core
+  int bootstrap = 200;                         // bootstrap replicates for the intervals (0: none)
+  std::uint64_t seed = 1;                      // seed of the bootstrap weights
+  std::vector<int> table_steps;                // steps of summary.md; empty = 0, K/4, ..., K
+  int table_robot = 1;                         // robot shown in summary.md
+};
+
+struct BatchReport {
+  int trials = 0;
+  long runs = 0;      // estimator runs done now
+  long skipped = 0;   // runs found done by an earlier batch
+  std::vector<std::string> failures;
+  std::string markdown;
+};
+
+BatchReport RunBatch(const BatchRequest& request, const CommandIo& io);
+
+}  // namespace mrloc
