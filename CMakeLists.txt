@@ -19,6 +19,7 @@ option(MRLOC_WERROR "Treat the project's own warnings as errors" OFF)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 
 # Warnings for the project's own targets. -Wno-restrict: GCC 12 reports false positives on
 # std::string concatenation at -O3 (GCC bug 105329).

@@ -8,6 +8,7 @@ PACKAGES=(
   libeigen3-dev                  # estimate/: Lie groups and linear algebra
   libyaml-cpp-dev                # pipeline/: config files
   libcli11-dev                   # pipeline/: the mrloc CLI
+  libopencv-dev                  # evaluate/: plots (and the image stages)
   libgtest-dev                   # tests/
   libbenchmark-dev               # bench/
 )
