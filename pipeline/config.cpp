@@ -54,6 +54,21 @@ template <typename V>
 void Visit(DeadReckoningOptions&, V&) {}
 
 template <typename V>
+void Visit(StudyOptions& o, V& v) {
+  v("title", o.title);
+  v("trials", o.trials);
+  v("seed", o.seed);
+  v("sweep", o.sweep);
+  v("values", o.values);
+  v("estimators", o.estimators);
+  v("variants", o.variants);
+  v("robot", o.robot);
+  v("table_steps", o.table_steps);
+  v("metrics", o.metrics);
+  v("bootstrap", o.bootstrap);
+}
+
+template <typename V>
 void Visit(RpgoOptions& o, V& v) {
   v("solver", o.solver);
   v("epsilon", o.epsilon);
@@ -71,6 +86,11 @@ void Visit(DrpgoOptions& o, V& v) {
   v("beta", o.beta);
   v("sigma", o.sigma);
 }
+
+template <typename T>
+struct IsVector : std::false_type {};
+template <typename T>
+struct IsVector<std::vector<T>> : std::true_type {};
 
 template <typename Names>
 std::string JoinNames(const Names& names) {
@@ -101,7 +121,8 @@ class FieldReader {
     try {
       field = v.as<T>();
     } catch (const YAML::Exception&) {
-      const char* what = std::is_same_v<T, bool> ? "true or false"
+      const char* what = IsVector<T>::value          ? "a list"
+                         : std::is_same_v<T, bool> ? "true or false"
                          : std::is_integral_v<T> ? "a whole number"
                          : std::is_floating_point_v<T> ? "a number"
                                                        : "a string";
@@ -138,8 +159,23 @@ class FieldWriter {
   void operator()(const char* key, const T& value) {
     any_ = true;
     os_ << "\n  " << key << ": ";
-    if constexpr (std::is_same_v<T, bool>) {
+    if constexpr (IsVector<T>::value) {
+      os_ << "[";
+      for (std::size_t i = 0; i < value.size(); ++i) os_ << (i ? ", " : "") << value[i];
+      os_ << "]";
+    } else if constexpr (std::is_same_v<T, bool>) {
       os_ << (value ? "true" : "false");
+    } else if constexpr (std::is_same_v<T, std::string>) {
+      // Plain when YAML allows it, else double-quoted.
+      const bool plain = !value.empty() && value.find_first_of(":#{}[],&*!|>'\"%@`") == std::string::npos &&
+                         value.front() != ' ' && value.back() != ' ';
+      if (plain) {
+        os_ << value;
+      } else {
+        os_ << '"';
+        for (char c : value) os_ << (c == '"' || c == '\\' ? "\\" : "") << c;
+        os_ << '"';
+      }
     } else if constexpr (std::is_floating_point_v<T>) {
       os_ << FormatDouble(value);
     } else {
@@ -166,7 +202,7 @@ YAML::Node LoadConfig(const fs::path& file) {
   }
   if (root.IsNull()) return root;
   if (!root.IsMap()) throw InputError(file, LineOf(root), "a config file is a map of sections");
-  std::set<std::string> sections = {"simulate"};
+  std::set<std::string> sections = {"simulate", "study"};
   for (const auto& e : KnownEstimators()) sections.insert(e.name);
   for (auto it = root.begin(); it != root.end(); ++it) {
     const std::string key = it->first.as<std::string>();
@@ -179,11 +215,16 @@ YAML::Node LoadConfig(const fs::path& file) {
 
 // Reads `Options` from section `name` of `config` (or defaults), validates, and describes it.
 template <typename Options>
-Options ReadOptions(const std::optional<fs::path>& config, const std::string& name) {
+Options ReadOptions(const std::optional<fs::path>& config, const std::string& name,
+                    const std::vector<std::pair<std::string, std::string>>& overrides = {}) {
   Options options;
   if (config) {
-    const YAML::Node root = LoadConfig(*config);
-    FieldReader reader(root.IsNull() ? YAML::Node() : root[name], *config, name);
+    YAML::Node root = LoadConfig(*config);
+    // Overrides edit the loaded document in place, which keeps the other keys' line marks.
+    YAML::Node section = root.IsNull() ? YAML::Node() : root[name];
+    if (!overrides.empty() && !section.IsMap()) section = YAML::Node(YAML::NodeType::Map);
+    for (const auto& [key, value] : overrides) section[key] = YAML::Load(value);
+    FieldReader reader(section, *config, name);
     Visit(options, reader);
     reader.Finish();
     try {
@@ -247,9 +288,28 @@ ConfiguredEstimator MakeEstimator(const std::string& name, const std::optional<f
   throw UsageError("unknown estimator '" + name + "' (known: " + JoinNames(known) + ")");
 }
 
-SimOptions LoadSimulateOptions(const fs::path& config) {
-  return ReadOptions<SimOptions>(config, "simulate");
+SimOptions LoadSimulateOptions(const fs::path& config,
+                               const std::vector<std::pair<std::string, std::string>>& overrides) {
+  return ReadOptions<SimOptions>(config, "simulate", overrides);
 }
+
+void StudyOptions::Validate() const {
+  auto fail = [](const std::string& what) { throw UsageError("study: " + what); };
+  if (trials < 1) fail("trials must be >= 1");
+  if (seed < 0) fail("seed must be >= 0");
+  if (sweep.empty() != values.empty()) fail("sweep and values go together");
+  if (estimators.empty()) fail("estimators must not be empty");
+  if (variants.empty()) fail("variants must not be empty");
+  if (robot < 1) fail("robot must be >= 1");
+  if (bootstrap < 0) fail("bootstrap must be >= 0");
+  for (const auto& m : metrics) {
+    if (m != "bias" && m != "std" && m != "rms") fail("metrics must be bias, std or rms, not '" + m + "'");
+  }
+}
+
+StudyOptions LoadStudyOptions(const fs::path& config) { return ReadOptions<StudyOptions>(config, "study"); }
+
+std::string StudyOptionsYaml(const StudyOptions& options) { return Describe(options, "study"); }
 
 std::string SimulateOptionsYaml(const SimOptions& options) {
   return Describe(options, "simulate");

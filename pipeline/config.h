@@ -12,6 +12,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -38,8 +39,29 @@ struct ConfiguredEstimator {
 ConfiguredEstimator MakeEstimator(const std::string& name,
                                   const std::optional<std::filesystem::path>& config);
 
-// Section "simulate" of `config` over the defaults of SimOptions.
-SimOptions LoadSimulateOptions(const std::filesystem::path& config);
+// Section "simulate" of `config` over the defaults of SimOptions; `overrides` (key, value)
+// replace keys of the section first, with the same checks (a study's sweep).
+SimOptions LoadSimulateOptions(const std::filesystem::path& config,
+                               const std::vector<std::pair<std::string, std::string>>& overrides = {});
 std::string SimulateOptionsYaml(const SimOptions& options);
+
+// A Monte Carlo study (`mrloc reproduce`): section "study".
+struct StudyOptions {
+  std::string title;                          // plot and table title
+  int trials = 100;                           // Monte Carlo trials per sweep value
+  std::int64_t seed = 1;                      // master seed; trial t uses TrialSeed(seed, t)
+  std::string sweep;                          // a "simulate" key varied across runs, or empty
+  std::vector<std::string> values;            // its values (one run each)
+  std::vector<std::string> estimators{"dr", "drpgo"};
+  std::vector<std::string> variants{"as-is"}; // as batch: as-is or pose-row projections
+  int robot = 1;                              // the robot plotted and tabulated
+  std::vector<int> table_steps;               // steps of summary.md; empty = 0, K/4, ..., K
+  std::vector<std::string> metrics{"bias", "std"};  // plots: bias, std, rms
+  int bootstrap = 200;                        // bootstrap replicates of the 95% intervals
+
+  void Validate() const;
+};
+StudyOptions LoadStudyOptions(const std::filesystem::path& config);
+std::string StudyOptionsYaml(const StudyOptions& options);
 
 }  // namespace mrloc

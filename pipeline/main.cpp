@@ -10,6 +10,7 @@
 #include "pipeline/commands.h"
 #include "pipeline/config.h"
 #include "pipeline/progress.h"
+#include "pipeline/reproduce.h"
 
 namespace {
 
@@ -92,6 +93,16 @@ int Main(int argc, char** argv) {
   c_batch->add_option("--steps", batch.table_steps, "steps of summary.md")->delimiter(',');
   c_batch->add_option("--robot", batch.table_robot, "robot of summary.md (default 1)");
 
+  ReproduceRequest repro;
+  int repro_trials = 0;
+  auto* c_repro = app.add_subcommand(
+      "reproduce", "Run a Monte Carlo study end to end (simulate, batch, tables, plots), e.g. "
+                   "knuth2013-fig4, -fig5, -fig6, -fig11, or a study config file.");
+  c_repro->add_option("NAME", repro.name, "study name or config file")->required();
+  c_repro->add_option("--out", repro.out, "output directory (default out/NAME)");
+  c_repro->add_option("--trials", repro_trials, "override the study's number of trials")->check(CLI::PositiveNumber);
+  c_repro->add_option("--jobs", repro.jobs, "worker threads (default: every core)")->check(CLI::NonNegativeNumber);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -121,6 +132,11 @@ int Main(int argc, char** argv) {
     info << "mrloc batch: " << r.trials << " trials, " << r.runs << " runs done, " << r.skipped
          << " already done, " << r.failures.size() << " failed -> " << batch.out.string() << "\n";
     if (!r.failures.empty()) return 1;
+  } else if (c_repro->parsed()) {
+    if (repro_trials > 0) repro.trials = repro_trials;
+    const ReproduceReport r = RunReproduce(repro, io);
+    std::cout << r.markdown;
+    info << "mrloc reproduce: " << r.config.string() << " -> " << r.out.string() << "\n";
   } else if (c_sim->parsed()) {
     const SimulateReport r = RunSimulate(sim, io);
     info << "mrloc simulate: " << r.trials << " trial(s), " << r.inter_robot_rows

@@ -1,0 +1,208 @@
+#include "pipeline/reproduce.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <array>
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "datasets/io/csv.h"
+#include "datasets/io/measurement_io.h"
+#include "datasets/sim/seed.h"
+#include "datasets/sim/simulator.h"
+#include "estimate/common/error.h"
+#include "evaluate/errors.h"
+#include "evaluate/plot.h"
+#include "pipeline/batch.h"
+#include "pipeline/config.h"
+#include "pipeline/progress.h"
+
+#ifndef MRLOC_CONFIG_DIR
+#define MRLOC_CONFIG_DIR "configs"
+#endif
+
+namespace mrloc {
+
+namespace fs = std::filesystem;
+
+fs::path FindStudyConfig(const std::string& name) {
+  std::error_code ec;
+  if (fs::is_regular_file(name, ec)) return name;
+  std::string file = name;
+  const std::string prefix = "knuth2013-";
+  if (file.rfind(prefix, 0) == 0) file = "knuth2013/" + file.substr(prefix.size());
+  if (fs::path(file).extension() != ".yaml") file += ".yaml";
+  const std::vector<fs::path> candidates = {fs::path(MRLOC_CONFIG_DIR) / file, fs::path("configs") / file};
+  for (const auto& c : candidates) {
+    if (fs::is_regular_file(c, ec)) return c;
+  }
+  std::string where;
+  for (const auto& c : candidates) where += (where.empty() ? "" : ", ") + c.string();
+  throw UsageError("no study '" + name + "' (looked for " + where + ")");
+}
+
+namespace {
+
+struct SummaryRow {
+  std::string value, variant, estimator;
+  int k = 0, robot = 0;
+  long n = 0;
+  double bias = NAN, bias_lo = NAN, bias_hi = NAN, std = NAN, std_lo = NAN, std_hi = NAN, rms = NAN,
+         rms_lo = NAN, rms_hi = NAN;
+};
+
+std::vector<SummaryRow> ReadBatchSummary(const fs::path& path, const std::string& value) {
+  CsvReader r(path, {"variant", "estimator", "k", "robot", "n", "bias", "bias_lo", "bias_hi", "std",
+                     "std_lo", "std_hi", "rms", "rms_lo", "rms_hi"});
+  std::vector<SummaryRow> rows;
+  auto d = [&](std::size_t c) { return r.Empty(c) ? NAN : r.Double(c); };
+  while (r.Next()) {
+    rows.push_back({value, std::string(r.Str(0)), std::string(r.Str(1)), r.Int(2), r.Int(3), r.Int(4), d(5), d(6),
+                    d(7), d(8), d(9), d(10), d(11), d(12), d(13)});
+  }
+  return rows;
+}
+
+std::string Cell(double v) { return std::isfinite(v) ? FormatDouble(v) : ""; }
+
+}  // namespace
+
+ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& io) {
+  ReproduceReport report;
+  report.config = FindStudyConfig(request.name);
+  StudyOptions study = LoadStudyOptions(report.config);
+  if (request.trials) study.trials = *request.trials;
+  study.Validate();
+  report.out = request.out.empty() ? fs::path("out") / fs::path(request.name).stem() : request.out;
+  fs::create_directories(report.out);
+  std::ostream& log = io.log ? *io.log : std::cerr;
+
+  std::vector<std::string> values = study.values;
+  if (values.empty()) values.push_back("");
+  std::vector<SummaryRow> all;
+  std::ostringstream sims;
+  for (const std::string& value : values) {
+    std::vector<std::pair<std::string, std::string>> overrides;
+    if (!study.sweep.empty()) overrides.emplace_back(study.sweep, value);
+    const SimOptions sim = LoadSimulateOptions(report.config, overrides);
+    sims << "# " << (study.sweep.empty() ? "simulate" : study.sweep + " = " + value) << "\n"
+         << SimulateOptionsYaml(sim);
+    const fs::path dir = report.out / (study.sweep.empty() ? "all" : study.sweep + "=" + value);
+    const std::string label = study.sweep.empty() ? "" : study.sweep + "=" + value;
+    // Simulate the missing trials; a trial directory appears whole or not at all.
+    std::vector<fs::path> trials;
+    Progress progress("simulate " + (label.empty() ? "trials" : label), study.trials, log, io.terminal,
+                      io.log == nullptr);
+    for (int t = 0; t < study.trials; ++t) {
+      char name[32];
+      std::snprintf(name, sizeof name, "trial_%04d", t);
+      trials.push_back(dir / "sim" / name);
+      std::error_code ec;
+      if (fs::exists(trials.back(), ec)) continue;
+      MeasurementSet set = Simulate(sim, TrialSeed(static_cast<std::uint64_t>(study.seed), static_cast<std::uint64_t>(t)));
+      const fs::path tmp = dir / "sim" / (std::string(name) + ".tmp." + std::to_string(::getpid()));
+      fs::remove_all(tmp);
+      WriteMeasurementSet(tmp, set);
+      fs::rename(tmp, trials.back());
+      progress.Update(t + 1);
+    }
+    progress.Finish();
+    BatchRequest batch;
+    batch.trials = trials;
+    batch.out = dir / "batch";
+    batch.estimators = study.estimators;
+    batch.variants = study.variants;
+    batch.config = report.config;
+    batch.jobs = request.jobs;
+    batch.bootstrap = study.bootstrap;
+    batch.seed = static_cast<std::uint64_t>(study.seed);
+    batch.table_steps = study.table_steps;
+    batch.table_robot = study.robot;
+    const BatchReport b = RunBatch(batch, io);
+    if (!b.failures.empty()) {
+      throw std::runtime_error(std::to_string(b.failures.size()) + " runs failed in " + batch.out.string() +
+                               " (see failures.csv)");
+    }
+    const auto rows = ReadBatchSummary(batch.out / "summary.csv", value);
+    all.insert(all.end(), rows.begin(), rows.end());
+  }
+
+  // Combined summary.
+  std::string csv = (study.sweep.empty() ? std::string("value") : study.sweep) +
+                    ",variant,estimator,k,robot,n,bias,bias_lo,bias_hi,std,std_lo,std_hi,rms,rms_lo,rms_hi\n";
+  CsvLineWriter w(&csv);
+  int last_step = 0;
+  for (const auto& r : all) {
+    last_step = std::max(last_step, r.k);
+    w.Str(r.value).Str(r.variant).Str(r.estimator).Int(r.k).Int(r.robot).Int(r.n);
+    for (double v : {r.bias, r.bias_lo, r.bias_hi, r.std, r.std_lo, r.std_hi, r.rms, r.rms_lo, r.rms_hi}) w.Str(Cell(v));
+    w.End();
+  }
+  WriteFileAtomic(report.out / "summary.csv", csv);
+
+  // Curves: one per (value, estimator, variant); dead reckoning uses no inter-robot row, so it is
+  // drawn once, for the first value, unless the sweep changes the robots' motion.
+  const bool dr_once = study.sweep == "type" || study.sweep == "meas_kappa" || study.sweep == "range" ||
+                       study.sweep == "drop_fraction" || study.sweep == "meas_trans_sigma";
+  std::map<std::string, std::pair<std::vector<double>, std::array<std::vector<double>, 3>>> curves;
+  std::vector<std::string> order;
+  for (const auto& r : all) {
+    if (r.robot != study.robot) continue;
+    if (dr_once && r.estimator == "dr" && r.value != values.front()) continue;
+    std::string label = r.estimator;
+    if (r.variant != "as-is") label = r.variant + " " + label;
+    if (!r.value.empty() && !(dr_once && r.estimator == "dr")) label = study.sweep + "=" + r.value + " " + label;
+    if (!curves.count(label)) order.push_back(label);
+    auto& c = curves[label];
+    c.first.push_back(r.k);
+    c.second[0].push_back(r.bias);
+    c.second[1].push_back(r.std);
+    c.second[2].push_back(r.rms);
+  }
+  const std::map<std::string, std::pair<int, std::string>> metric = {
+      {"bias", {0, "bias ||E[e]|| [m]"}}, {"std", {1, "std sqrt(tr Cov e) [m]"}}, {"rms", {2, "RMS [m]"}}};
+  for (const std::string& m : study.metrics) {
+    std::vector<PlotSeries> series;
+    for (const auto& label : order) {
+      const auto& c = curves[label];
+      series.push_back({label, c.first, c.second[metric.at(m).first]});
+    }
+    WriteLinePlot(report.out / (m + ".png"), series,
+                  {study.title + " - robot " + std::to_string(study.robot) + ", " + std::to_string(study.trials) +
+                       " trials",
+                   "step k", metric.at(m).second, 900, 560});
+  }
+
+  // Table.
+  const std::vector<int> steps = study.table_steps.empty() ? DefaultTableSteps(last_step) : study.table_steps;
+  const std::set<int> wanted(steps.begin(), steps.end());
+  std::string md = "## " + study.title + "\n\nRobot " + std::to_string(study.robot) + ", position error over " +
+                   std::to_string(study.trials) + " trials per curve, with 95% bootstrap intervals.\n\n";
+  md += "| curve | k | bias [m] | std [m] | RMS [m] |\n|---|---:|---:|---:|---:|\n";
+  char buf[400];
+  for (const auto& r : all) {
+    if (r.robot != study.robot || !wanted.count(r.k)) continue;
+    std::string label = (r.value.empty() ? "" : study.sweep + "=" + r.value + " ") +
+                        (r.variant == "as-is" ? "" : r.variant + " ") + r.estimator;
+    std::snprintf(buf, sizeof buf, "| %s | %d | %.3g [%.3g, %.3g] | %.3g [%.3g, %.3g] | %.3g [%.3g, %.3g] |\n",
+                  label.c_str(), r.k, r.bias, r.bias_lo, r.bias_hi, r.std, r.std_lo, r.std_hi, r.rms, r.rms_lo,
+                  r.rms_hi);
+    md += buf;
+  }
+  report.markdown = md;
+  WriteFileAtomic(report.out / "summary.md", md);
+
+  std::ostringstream y;
+  y << "# mrloc reproduce: the values in effect\n"
+    << "config: \"" << report.config.string() << "\"\n"
+    << StudyOptionsYaml(study) << sims.str();
+  for (const auto& e : study.estimators) y << MakeEstimator(e, report.config).options_yaml;
+  WriteFileAtomic(report.out / "study.yaml", y.str());
+  return report;
+}
+
+}  // namespace mrloc
