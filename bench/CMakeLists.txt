@@ -5,3 +5,7 @@ target_link_libraries(bench_io PRIVATE mrloc::pipeline benchmark::benchmark_main
 add_executable(bench_estimators bench_estimators.cpp)
 target_link_libraries(bench_estimators PRIVATE mrloc::estimate mrloc::datasets benchmark::benchmark_main
                       mrloc_warnings)
+
+add_executable(bench_study bench_study.cpp)
+target_link_libraries(bench_study PRIVATE mrloc::pipeline benchmark::benchmark_main mrloc_warnings)
+target_compile_definitions(bench_study PRIVATE MRLOC_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")

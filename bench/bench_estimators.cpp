@@ -40,7 +40,7 @@ void BM_DrpgoLocalSolve(benchmark::State& state) {
   std::vector<std::vector<SE3>> starts(16);
   std::vector<PoseGraphCost> costs;
   for (int s = 0; s < 16; ++s) costs.push_back(LocalGraph(neighbours, &starts[s], s));
-  const GradientDescentOptions options = DrpgoOptions{}.Gd();
+  const GradientDescentOptions options = DrpgoOptions{}.descent;
   long iterations = 0, solves = 0;
   for (auto _ : state) {
     const int s = static_cast<int>(solves++ % 16);

@@ -73,18 +73,18 @@ void Visit(RpgoOptions& o, V& v) {
   v("solver", o.solver);
   v("epsilon", o.epsilon);
   v("max_iterations", o.max_iterations);
-  v("alpha", o.alpha);
-  v("beta", o.beta);
-  v("sigma", o.sigma);
+  v("alpha", o.descent.alpha);
+  v("beta", o.descent.beta);
+  v("sigma", o.descent.sigma);
 }
 
 template <typename V>
 void Visit(DrpgoOptions& o, V& v) {
-  v("epsilon", o.epsilon);
-  v("max_iterations", o.max_iterations);
-  v("alpha", o.alpha);
-  v("beta", o.beta);
-  v("sigma", o.sigma);
+  v("epsilon", o.descent.epsilon);
+  v("max_iterations", o.descent.max_iterations);
+  v("alpha", o.descent.alpha);
+  v("beta", o.descent.beta);
+  v("sigma", o.descent.sigma);
 }
 
 template <typename T>

@@ -20,4 +20,5 @@ mrloc_test(test_estimate estimate/test_graph.cpp estimate/test_dr.cpp estimate/t
 mrloc_test(test_datasets datasets/test_measurement_io.cpp datasets/test_sim.cpp datasets/test_vmf.cpp)
 mrloc_test(test_evaluate evaluate/test_errors.cpp evaluate/test_bootstrap.cpp evaluate/test_plot.cpp)
 target_link_libraries(test_evaluate PRIVATE opencv_imgcodecs)
-mrloc_test(test_pipeline pipeline/test_cli.cpp pipeline/test_config.cpp pipeline/test_batch.cpp)
+mrloc_test(test_pipeline pipeline/test_cli.cpp pipeline/test_config.cpp pipeline/test_batch.cpp
+           pipeline/test_reproduce.cpp)

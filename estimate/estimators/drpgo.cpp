@@ -7,16 +7,6 @@
 
 namespace mrloc {
 
-GradientDescentOptions DrpgoOptions::Gd() const {
-  GradientDescentOptions o;
-  o.alpha = alpha;
-  o.beta = beta;
-  o.sigma = sigma;
-  o.epsilon = epsilon;
-  o.max_iterations = max_iterations;
-  return o;
-}
-
 long NumbersIn(const DrpgoMessage& m) {
   long n = 6;  // the pose estimate: 3 for position, 3 for orientation
   for (const InterRobotRow& r : m.measurements) n += NumbersIn(r.z);
@@ -138,7 +128,7 @@ StepOutput Drpgo::Step(const StepInput& in) {
   // 3–4. Local solves (synchronous: every prior was formed before any solve).
   StepOutput out;
   for (auto& [robot, agent] : agents_) {
-    if (auto s = agent.Solve(options_.Gd())) out.solves.push_back(*s);
+    if (auto s = agent.Solve(options_.descent)) out.solves.push_back(*s);
     out.T_0i[robot] = agent.estimate();
   }
   out.sent = channel_.TakeStats();

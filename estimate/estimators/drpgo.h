@@ -26,14 +26,11 @@
 namespace mrloc {
 
 struct DrpgoOptions {
-  double alpha = 1.0;          // Armijo initial step α > 0 (eq. 7)
-  double beta = 0.5;           // Armijo step shrink factor β ∈ (0, 1)
-  double sigma = 0.3;          // Armijo sufficient-decrease constant σ ∈ (0, 1); why: gradient_descent.h
-  double epsilon = 1e-9;       // stop when ‖grad f‖ ≤ ε on G_i(k)
-  int max_iterations = 100000; // Algorithm 1 iterations per local solve
+  // Algorithm 1 on each G_i(k): alpha, beta, sigma, epsilon, max_iterations, max_backtracks,
+  // with the defaults and rationale of gradient_descent.h.
+  GradientDescentOptions descent;
 
-  void Validate() const { Gd().Validate(); }
-  GradientDescentOptions Gd() const;
+  void Validate() const { descent.Validate(); }
 };
 
 // What robot `from` sends robot `to` at step k: its estimate T̂_0from(k), and the inter-robot

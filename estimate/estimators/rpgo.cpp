@@ -16,10 +16,7 @@ void RpgoOptions::Validate() const {
 }
 
 GradientDescentOptions RpgoOptions::Gd() const {
-  GradientDescentOptions o;
-  o.alpha = alpha;
-  o.beta = beta;
-  o.sigma = sigma;
+  GradientDescentOptions o = descent;
   o.epsilon = epsilon;
   if (max_iterations > 0) o.max_iterations = max_iterations;
   return o;

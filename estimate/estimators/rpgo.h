@@ -25,9 +25,7 @@ struct RpgoOptions {
   std::string solver = "levenberg_marquardt";  // "levenberg_marquardt" or "gradient_descent"
   double epsilon = 1e-9;                       // stop when ‖grad f‖ ≤ ε, for either solver
   int max_iterations = 0;                      // 0: the solver's default (LM 200, GD 100000)
-  double alpha = 1.0;                          // gradient descent: Armijo initial step
-  double beta = 0.5;                           // gradient descent: Armijo shrink factor
-  double sigma = 0.3;                          // gradient descent: Armijo sufficient decrease (gradient_descent.h)
+  GradientDescentOptions descent;              // gradient descent: alpha, beta, sigma (gradient_descent.h)
 
   void Validate() const;
   GradientDescentOptions Gd() const;

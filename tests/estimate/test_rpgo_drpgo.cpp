@@ -48,7 +48,7 @@ TEST(RpgoDrpgo, HandCheckedTwoRobotCases) {
     RpgoOptions ro;
     ro.epsilon = 1e-12;
     DrpgoOptions dop;
-    dop.epsilon = 1e-12;
+    dop.descent.epsilon = 1e-12;
     Rpgo rpgo(ro);
     Drpgo drpgo(dop);
     for (Estimator* e : std::initializer_list<Estimator*>{&rpgo, &drpgo}) {
@@ -142,7 +142,7 @@ TEST(Drpgo, EveryLocalSolveMatchesAnIndependentRebuild) {
                      [](const auto& a, const auto& b) { return a.k < b.k; });
     if (type != MeasurementType::kPose) set = ProjectMeasurementSet(set, type);
     DrpgoOptions o;
-    o.epsilon = 1e-11;
+    o.descent.epsilon = 1e-11;
     Drpgo drpgo(o);
     const PoseTable est = Estimates(drpgo, set);
     std::map<int, SE3> retained = set.initial;

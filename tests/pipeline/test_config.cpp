@@ -94,6 +94,12 @@ TEST(Config, ShippedConfigsLoad) {
            std::filesystem::path(MRLOC_SOURCE_DIR) / "configs")) {
     if (e.path().extension() != ".yaml") continue;
     EXPECT_EQ(ErrorOf([&] { LoadSimulateOptions(e.path()); }), "") << e.path();
+    EXPECT_EQ(ErrorOf([&] {
+                LoadStudyOptions(e.path()).Validate();
+                for (const char* est : {"dr", "rpgo", "drpgo"}) MakeEstimator(est, e.path());
+              }),
+              "")
+        << e.path();
   }
 }
 
