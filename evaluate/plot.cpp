@@ -29,9 +29,9 @@ std::vector<double> NiceTicks(double lo, double hi, int target) {
 
 namespace {
 
-// A colour-blind-safe palette (Okabe & Ito 2008), as BGR.
-const cv::Scalar kColours[] = {{178, 114, 0}, {0, 94, 213}, {115, 158, 0},  {167, 121, 204},
-                               {66, 228, 240}, {233, 180, 86}, {0, 0, 0},    {0, 159, 230}};
+// A colour-blind-safe palette (Okabe & Ito 2008), as BGR; yellow last (faint on white).
+const cv::Scalar kColours[] = {{178, 114, 0}, {0, 94, 213},  {115, 158, 0}, {167, 121, 204},
+                               {233, 180, 86}, {0, 159, 230}, {0, 0, 0},     {66, 228, 240}};
 
 std::string TickLabel(double v) {
   char buf[32];

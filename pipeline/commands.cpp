@@ -263,8 +263,11 @@ SimulateReport RunSimulate(const SimulateRequest& request, const CommandIo& io) 
     WriteFileAtomic(request.out / "simulate.yaml", y.str());
   }
   SimulateReport report;
-  auto progress = MakeProgress(io, "simulate", request.trials);
-  for (int t = 0; t < request.trials; ++t) {
+  auto progress = MakeProgress(io, "simulate", request.only_trial ? 1 : request.trials);
+  if (request.only_trial && *request.only_trial < 0) throw UsageError("--trial must be >= 0");
+  const int first = request.only_trial.value_or(0);
+  const int end = request.only_trial ? first + 1 : request.trials;
+  for (int t = first; t < end; ++t) {
     char name[32];
     std::snprintf(name, sizeof name, "trial_%04d", t);
     MeasurementSet set = Simulate(options, TrialSeed(request.seed, static_cast<std::uint64_t>(t)));
@@ -277,10 +280,10 @@ SimulateReport RunSimulate(const SimulateRequest& request, const CommandIo& io) 
     WriteMeasurementSet(tmp_dir, set);
     fs::remove_all(final_dir);
     fs::rename(tmp_dir, final_dir);
-    progress->Update(t + 1);
+    progress->Update(t - first + 1);
   }
   progress->Finish();
-  report.trials = request.trials;
+  report.trials = end - first;
   return report;
 }
 

@@ -70,6 +70,7 @@ EvaluateReport RunEvaluate(const EvaluateRequest& request, const CommandIo& io);
 struct SimulateRequest {
   std::filesystem::path config;
   int trials = 1;
+  std::optional<int> only_trial;  // write only this trial (the same data as in a full run)
   std::filesystem::path out;
   std::uint64_t seed = 1;
 };

@@ -73,6 +73,9 @@ int Main(int argc, char** argv) {
   c_sim->add_option("--trials", sim.trials, "number of trials")->check(CLI::PositiveNumber);
   c_sim->add_option("--out", sim.out, "output directory")->required();
   c_sim->add_option("--seed", sim.seed, "master seed; trial t uses a seed derived from it");
+  int sim_trial = -1;
+  c_sim->add_option("--trial", sim_trial, "write only trial T, exactly as a full run writes it")
+      ->check(CLI::NonNegativeNumber);
 
   BatchRequest batch;
   std::string batch_config;
@@ -138,6 +141,7 @@ int Main(int argc, char** argv) {
     std::cout << r.markdown;
     info << "mrloc reproduce: " << r.config.string() << " -> " << r.out.string() << "\n";
   } else if (c_sim->parsed()) {
+    if (sim_trial >= 0) sim.only_trial = sim_trial;
     const SimulateReport r = RunSimulate(sim, io);
     info << "mrloc simulate: " << r.trials << " trial(s), " << r.inter_robot_rows
               << " inter-robot rows -> " << sim.out.string() << "\n";

@@ -98,6 +98,10 @@ TEST(Cli, SimulateIsReproduciblePerTrial) {
             test::ReadText(tmp / "b/trial_0000/inter_robot.csv"));
   EXPECT_NE(test::ReadText(tmp / "a/trial_0000/inter_robot.csv"),
             test::ReadText(tmp / "a/trial_0001/inter_robot.csv"));
+  // One trial alone, by number: the same bytes as in the full run.
+  ASSERT_EQ(RunMrloc("simulate --config " + cfg + " --trial 2 --seed 42 --out " + Q(tmp / "c")).exit_code, 0);
+  EXPECT_FALSE(fs::exists(tmp / "c/trial_0000"));
+  EXPECT_EQ(test::ReadText(tmp / "a/trial_0002/inter_robot.csv"), test::ReadText(tmp / "c/trial_0002/inter_robot.csv"));
   const MeasurementSet s = ReadMeasurementSet(tmp / "a/trial_0002");
   EXPECT_EQ(s.initial.size(), 5u);
   EXPECT_EQ(s.LastStep(), 200);
