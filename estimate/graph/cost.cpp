@@ -97,6 +97,32 @@ void EvaluateEdge(const CostEdge& e, const SE3& x_u_in, const SE3& x_v, bool jac
   if (e.u == kGroundedIndex && jac) out->J_u.setZero();
 }
 
+double EdgeCost(const CostEdge& e, const SE3& x_u_in, const SE3& x_v) {
+  const SE3 x_u = e.u == kGroundedIndex ? SE3::Identity() : x_u_in;
+  auto rot2 = [&](const SO3& R_hat) {
+    const double t = (R_hat.Inverse() * (x_u.rotation().Inverse() * x_v.rotation())).Angle();
+    return t * t;
+  };
+  auto y = [&] { return Vec3(x_u.rotation().matrix().transpose() * (x_v.translation() - x_u.translation())); };
+  return 0.5 * std::visit(
+                   [&](const auto& z) -> double {
+                     using Z = std::decay_t<decltype(z)>;
+                     if constexpr (std::is_same_v<Z, PoseMeasurement>) {
+                       return (y() - z.T_ij.translation()).squaredNorm() + rot2(z.T_ij.rotation());
+                     } else if constexpr (std::is_same_v<Z, OrientationMeasurement>) {
+                       return rot2(z.R_ij);
+                     } else if constexpr (std::is_same_v<Z, PositionMeasurement>) {
+                       return (y() - z.t_ij).squaredNorm();
+                     } else if constexpr (std::is_same_v<Z, BearingMeasurement>) {
+                       return (y() - z.tau_ij * (x_v.translation() - x_u.translation()).norm()).squaredNorm();
+                     } else {
+                       const double d = (x_v.translation() - x_u.translation()).norm() - z.d_ij;
+                       return d * d;
+                     }
+                   },
+                   e.z);
+}
+
 PoseGraphCost::PoseGraphCost(int num_nodes, std::vector<CostEdge> edges)
     : num_nodes_(num_nodes), edges_(std::move(edges)) {
   for (const CostEdge& e : edges_) {
@@ -109,11 +135,7 @@ PoseGraphCost::PoseGraphCost(int num_nodes, std::vector<CostEdge> edges)
 double PoseGraphCost::Cost(std::span<const SE3> x) const {
   MRLOC_CHECK(static_cast<int>(x.size()) == num_nodes_, "values size");
   double f = 0;
-  EdgeResidual res;
-  for (const CostEdge& e : edges_) {
-    EvaluateEdge(e, e.u == kGroundedIndex ? SE3() : x[e.u], x[e.v], false, &res);
-    f += 0.5 * res.r.head(res.dim).squaredNorm();
-  }
+  for (const CostEdge& e : edges_) f += EdgeCost(e, e.u == kGroundedIndex ? x[e.v] : x[e.u], x[e.v]);
   return f;
 }
 

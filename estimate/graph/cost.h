@@ -52,6 +52,10 @@ struct EdgeResidual {
 void EvaluateEdge(const CostEdge& e, const SE3& x_u, const SE3& x_v, bool jacobians,
                   EdgeResidual* out);
 
+// c_e = ½‖r_e‖² without the residual vector: the rotation part as ½θ² with θ from
+// SO3::Angle, which needs no Log. Equal to ½‖r_e‖² up to rounding.
+double EdgeCost(const CostEdge& e, const SE3& x_u, const SE3& x_v);
+
 // Residual dimension of a measurement type: 6, 3, 3, 3, 1.
 int ResidualDim(MeasurementType type);
 

@@ -98,8 +98,10 @@ Vec3 SO3::Log(Mat3* J_out_self) const {
 }
 
 double SO3::Angle() const {
-  Eigen::Quaterniond q(R_);
-  return 2 * std::atan2(q.vec().norm(), std::abs(q.w()));
+  // θ = atan2(sin θ, cos θ) with sin θ = ‖vee(R − Rᵀ)‖/2 and cos θ = (tr R − 1)/2: accurate in
+  // absolute terms at every angle (near 0 sin θ carries full relative precision, near π cos θ).
+  const Vec3 s(R_(2, 1) - R_(1, 2), R_(0, 2) - R_(2, 0), R_(1, 0) - R_(0, 1));
+  return std::atan2(0.5 * s.norm(), 0.5 * (R_.trace() - 1));
 }
 
 SO3 SO3::Inverse(Mat3* J_out_self) const {

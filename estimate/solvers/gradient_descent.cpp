@@ -37,7 +37,8 @@ SolveSummary MinimizeGradientDescent(const PoseGraphCost& cost, std::vector<SE3>
   SolveSummary s;
   std::vector<Vec6> grad, grad_new;
   std::vector<SE3> trial(x->size());
-  double rounding = 0;
+  double rounding = 0, rounding_new = 0, f_at_new = 0;
+  bool have_new = false;
   double f = cost.CostAndGradient(*x, &grad, &rounding);
   double gnorm = GradientNorm(grad);
   s.initial_cost = f;
@@ -55,10 +56,12 @@ SolveSummary MinimizeGradientDescent(const PoseGraphCost& cost, std::vector<SE3>
       if (solver_detail::SameValues(*x, trial)) break;  // below the resolution of the values
       const double f_new = cost.Cost(trial);
       double decrease = f - f_new;
+      have_new = false;
       if (solver_detail::WithinRounding(f, f_new, rounding)) {
         // f cannot resolve this step: take the decrease from the gradients at both ends
         // (trapezoid rule along the step), f − f_new ≈ (η/2)·gᵀ(g + g_new).
-        cost.CostAndGradient(trial, &grad_new);
+        f_at_new = cost.CostAndGradient(trial, &grad_new, &rounding_new);
+        have_new = true;
         decrease = 0;
         for (std::size_t u = 0; u < grad.size(); ++u) decrease += grad[u].dot(grad[u] + grad_new[u]);
         decrease *= 0.5 * eta;
@@ -71,7 +74,13 @@ SolveSummary MinimizeGradientDescent(const PoseGraphCost& cost, std::vector<SE3>
       break;
     }
     x->swap(trial);
-    f = cost.CostAndGradient(*x, &grad, &rounding);
+    if (have_new) {  // the gradient at the new point is already known
+      grad.swap(grad_new);
+      f = f_at_new;
+      rounding = rounding_new;
+    } else {
+      f = cost.CostAndGradient(*x, &grad, &rounding);
+    }
     gnorm = GradientNorm(grad);
     ++s.iterations;
   }
