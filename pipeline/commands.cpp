@@ -1,7 +1,5 @@
 #include "pipeline/commands.h"
 
-#include <unistd.h>
-
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -12,7 +10,6 @@
 
 #include "datasets/io/csv.h"
 #include "datasets/io/measurement_io.h"
-#include "datasets/sim/seed.h"
 #include "datasets/sim/simulator.h"
 #include "estimate/common/error.h"
 #include "estimate/graph/project.h"
@@ -268,18 +265,9 @@ SimulateReport RunSimulate(const SimulateRequest& request, const CommandIo& io) 
   const int first = request.only_trial.value_or(0);
   const int end = request.only_trial ? first + 1 : request.trials;
   for (int t = first; t < end; ++t) {
-    char name[32];
-    std::snprintf(name, sizeof name, "trial_%04d", t);
-    MeasurementSet set = Simulate(options, TrialSeed(request.seed, static_cast<std::uint64_t>(t)));
-    *set.meta_yaml += "trial: " + std::to_string(t) + "\nmaster_seed: " + std::to_string(request.seed) + "\n";
+    const MeasurementSet set = SimulateTrial(options, request.seed, t);
     report.inter_robot_rows += static_cast<long>(set.inter_robot.size());
-    // Whole trial directories appear atomically: write aside, then rename into place.
-    const fs::path final_dir = request.out / name;
-    const fs::path tmp_dir = request.out / (std::string(name) + ".tmp." + std::to_string(::getpid()));
-    fs::remove_all(tmp_dir);
-    WriteMeasurementSet(tmp_dir, set);
-    fs::remove_all(final_dir);
-    fs::rename(tmp_dir, final_dir);
+    WriteMeasurementSetAtomic(request.out / TrialName(t), set);  // whole trial or none
     progress->Update(t - first + 1);
   }
   progress->Finish();

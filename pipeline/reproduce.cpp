@@ -1,6 +1,5 @@
 #include "pipeline/reproduce.h"
 
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -12,7 +11,6 @@
 
 #include "datasets/io/csv.h"
 #include "datasets/io/measurement_io.h"
-#include "datasets/sim/seed.h"
 #include "datasets/sim/simulator.h"
 #include "estimate/common/error.h"
 #include "evaluate/errors.h"
@@ -98,16 +96,10 @@ ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& i
     Progress progress("simulate " + (label.empty() ? "trials" : label), study.trials, log, io.terminal,
                       io.log == nullptr);
     for (int t = 0; t < study.trials; ++t) {
-      char name[32];
-      std::snprintf(name, sizeof name, "trial_%04d", t);
-      trials.push_back(dir / "sim" / name);
+      trials.push_back(dir / "sim" / TrialName(t));
       std::error_code ec;
       if (fs::exists(trials.back(), ec)) continue;
-      MeasurementSet set = Simulate(sim, TrialSeed(static_cast<std::uint64_t>(study.seed), static_cast<std::uint64_t>(t)));
-      const fs::path tmp = dir / "sim" / (std::string(name) + ".tmp." + std::to_string(::getpid()));
-      fs::remove_all(tmp);
-      WriteMeasurementSet(tmp, set);
-      fs::rename(tmp, trials.back());
+      WriteMeasurementSetAtomic(trials.back(), SimulateTrial(sim, static_cast<std::uint64_t>(study.seed), t));
       progress.Update(t + 1);
     }
     progress.Finish();

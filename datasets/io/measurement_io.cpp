@@ -1,5 +1,7 @@
 #include "datasets/io/measurement_io.h"
 
+#include <unistd.h>
+
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -303,6 +305,19 @@ void WriteMeasurementSet(const fs::path& dir, const MeasurementSet& set) {
   WriteFileAtomic(dir / "inter_robot.csv", FormatInterRobot(set.inter_robot));
   if (set.truth) WritePoseTable(dir / "truth.csv", *set.truth);
   if (set.meta_yaml) WriteFileAtomic(dir / "meta.yaml", *set.meta_yaml);
+}
+
+}  // namespace mrloc
+
+namespace mrloc {
+
+void WriteMeasurementSetAtomic(const fs::path& dir, const MeasurementSet& set) {
+  fs::path tmp = dir;
+  tmp += ".tmp." + std::to_string(::getpid());
+  fs::remove_all(tmp);
+  WriteMeasurementSet(tmp, set);
+  fs::remove_all(dir);
+  fs::rename(tmp, dir);
 }
 
 }  // namespace mrloc

@@ -22,6 +22,10 @@ MeasurementSet ReadMeasurementSet(const std::filesystem::path& dir);
 // Writes every part of `set` that is present into `dir` (created if missing).
 void WriteMeasurementSet(const std::filesystem::path& dir, const MeasurementSet& set);
 
+// Writes `set` as the directory `dir` atomically: into `dir.tmp.PID`, then renamed over `dir`,
+// so a reader or a resumed study sees the whole set or none of it.
+void WriteMeasurementSetAtomic(const std::filesystem::path& dir, const MeasurementSet& set);
+
 // Reads an estimates file or truth.csv. Rows must be in non-decreasing k with no duplicate
 // (k, robot).
 PoseTable ReadPoseTable(const std::filesystem::path& path);

@@ -1,6 +1,7 @@
 #include "datasets/sim/simulator.h"
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <random>
 #include <sstream>
@@ -243,6 +244,22 @@ MeasurementSet Simulate(const SimOptions& o, std::uint64_t seed) {
        << "path_seed: " << o.path_seed << "\n";
   set.meta_yaml = meta.str();
   return set;
+}
+
+}  // namespace mrloc
+
+namespace mrloc {
+
+MeasurementSet SimulateTrial(const SimOptions& options, std::uint64_t master_seed, int trial) {
+  MeasurementSet set = Simulate(options, TrialSeed(master_seed, static_cast<std::uint64_t>(trial)));
+  *set.meta_yaml += "trial: " + std::to_string(trial) + "\nmaster_seed: " + std::to_string(master_seed) + "\n";
+  return set;
+}
+
+std::string TrialName(int trial) {
+  char name[32];
+  std::snprintf(name, sizeof name, "trial_%04d", trial);
+  return name;
 }
 
 }  // namespace mrloc

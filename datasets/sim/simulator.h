@@ -72,4 +72,11 @@ PoseTable SimTrajectory(const SimOptions& options, std::uint64_t seed);
 // One trial. `seed` drives the noise, and the drops and paths unless their seeds are fixed.
 MeasurementSet Simulate(const SimOptions& options, std::uint64_t seed);
 
+// Trial t of a study with master seed S: Simulate(options, TrialSeed(S, t)), with the trial
+// number and master seed recorded in meta.yaml.
+MeasurementSet SimulateTrial(const SimOptions& options, std::uint64_t master_seed, int trial);
+
+// The directory name of trial t: "trial_NNNN".
+std::string TrialName(int trial);
+
 }  // namespace mrloc
