@@ -126,6 +126,8 @@ double CsvReader::Double(std::size_t col) const {
   return v;
 }
 
+std::string CsvHeaderLine(const std::vector<std::string_view>& names) { return Join(names) + "\n"; }
+
 std::string FormatDouble(double v) {
   char buf[64];
   auto r = std::to_chars(buf, buf + sizeof buf, v);

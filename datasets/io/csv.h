@@ -53,6 +53,9 @@ class CsvReader {
   std::vector<std::string_view> cells_;
 };
 
+// "a,b,c\n": the header line of a CSV file with these column names.
+std::string CsvHeaderLine(const std::vector<std::string_view>& names);
+
 // The shortest decimal form that reads back as the same double ("0.2", not "0.20000000000000001").
 std::string FormatDouble(double v);
 

@@ -73,12 +73,6 @@ void AppendPose(CsvLineWriter& w, const SE3& T) {
   w.Double(t.x()).Double(t.y()).Double(t.z()).Double(q.w()).Double(q.x()).Double(q.y()).Double(q.z());
 }
 
-std::string HeaderLine(const std::vector<std::string_view>& names) {
-  std::string s;
-  for (auto n : names) s += (s.empty() ? "" : ",") + std::string(n);
-  return s + "\n";
-}
-
 std::map<int, SE3> ReadInitial(const fs::path& path) {
   CsvReader r(path, Header(kInitialHeader));
   std::map<int, SE3> initial;
@@ -233,7 +227,7 @@ MeasurementSet ReadMeasurementSet(const fs::path& dir) {
 }
 
 std::string FormatPoseTable(const PoseTable& poses) {
-  std::string out = HeaderLine(Header(kPoseHeader));
+  std::string out = CsvHeaderLine(Header(kPoseHeader));
   out.reserve(poses.size() * 120);
   CsvLineWriter w(&out);
   for (const auto& [id, T] : poses) {
@@ -249,7 +243,7 @@ void WritePoseTable(const fs::path& path, const PoseTable& poses) {
 }
 
 std::string FormatInterRobot(const std::vector<InterRobotRow>& rows) {
-  std::string out = HeaderLine(Header(kInterRobotHeader));
+  std::string out = CsvHeaderLine(Header(kInterRobotHeader));
   out.reserve(rows.size() * 100);
   CsvLineWriter w(&out);
   for (const InterRobotRow& row : rows) {
@@ -282,7 +276,7 @@ std::string FormatInterRobot(const std::vector<InterRobotRow>& rows) {
 void WriteMeasurementSet(const fs::path& dir, const MeasurementSet& set) {
   fs::create_directories(dir);
   {
-    std::string out = HeaderLine(Header(kInitialHeader));
+    std::string out = CsvHeaderLine(Header(kInitialHeader));
     CsvLineWriter w(&out);
     for (const auto& [robot, T] : set.initial) {
       w.Int(robot);
@@ -292,7 +286,7 @@ void WriteMeasurementSet(const fs::path& dir, const MeasurementSet& set) {
     WriteFileAtomic(dir / "initial.csv", out);
   }
   {
-    std::string out = HeaderLine(Header(kInterTimeHeader));
+    std::string out = CsvHeaderLine(Header(kInterTimeHeader));
     out.reserve(set.inter_time.size() * 120);
     CsvLineWriter w(&out);
     for (const InterTimeRow& r : set.inter_time) {
