@@ -19,7 +19,8 @@ option(MRLOC_WERROR "Treat the project's own warnings as errors" OFF)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d imgcodecs)
+find_package(apriltag REQUIRED)
 
 # Warnings for the project's own targets. -Wno-restrict: GCC 12 reports false positives on
 # std::string concatenation at -O3 (GCC bug 105329).

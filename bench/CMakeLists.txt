@@ -9,3 +9,6 @@ target_link_libraries(bench_estimators PRIVATE mrloc::estimate mrloc::datasets b
 add_executable(bench_study bench_study.cpp)
 target_link_libraries(bench_study PRIVATE mrloc::pipeline benchmark::benchmark_main mrloc_warnings)
 target_compile_definitions(bench_study PRIVATE MRLOC_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
+
+add_executable(bench_detect bench_detect.cpp)
+target_link_libraries(bench_detect PRIVATE mrloc::detect mrloc::datasets benchmark::benchmark_main mrloc_warnings)

@@ -4,6 +4,8 @@ add_library(mrloc_datasets
   io/measurement_io.cpp
   sim/simulator.cpp
   sim/vmf.cpp
+  render/renderer.cpp
 )
 add_library(mrloc::datasets ALIAS mrloc_datasets)
-target_link_libraries(mrloc_datasets PUBLIC mrloc::estimate PRIVATE mrloc_warnings)
+target_link_libraries(mrloc_datasets PUBLIC mrloc::estimate mrloc::detect opencv_core
+                      PRIVATE opencv_imgproc opencv_calib3d mrloc_warnings)

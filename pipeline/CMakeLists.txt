@@ -1,10 +1,10 @@
 # mrloc::pipeline: the command functions, config loading, progress; and the `mrloc` binary.
-add_library(mrloc_pipeline batch.cpp commands.cpp config.cpp progress.cpp reproduce.cpp)
+add_library(mrloc_pipeline batch.cpp commands.cpp config.cpp image_stages.cpp progress.cpp reproduce.cpp)
 target_compile_definitions(mrloc_pipeline PRIVATE MRLOC_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
 add_library(mrloc::pipeline ALIAS mrloc_pipeline)
 target_link_libraries(mrloc_pipeline
   PUBLIC mrloc::estimate mrloc::evaluate mrloc::datasets mrloc::calib mrloc::detect
-  PRIVATE yaml-cpp mrloc_warnings)
+  PRIVATE yaml-cpp opencv_imgcodecs mrloc_warnings)
 
 add_executable(mrloc main.cpp)
 target_link_libraries(mrloc PRIVATE mrloc::pipeline CLI11::CLI11 mrloc_warnings)

@@ -9,6 +9,7 @@
 #include "pipeline/batch.h"
 #include "pipeline/commands.h"
 #include "pipeline/config.h"
+#include "pipeline/image_stages.h"
 #include "pipeline/progress.h"
 #include "pipeline/reproduce.h"
 
@@ -106,6 +107,52 @@ int Main(int argc, char** argv) {
   c_repro->add_option("--trials", repro_trials, "override the study's number of trials")->check(CLI::PositiveNumber);
   c_repro->add_option("--jobs", repro.jobs, "worker threads (default: every core)")->check(CLI::NonNegativeNumber);
 
+  DetectRequest det;
+  std::string det_overhead;
+  double det_dt = 0;
+  auto* c_det = app.add_subcommand(
+      "detect", "Detect AprilTags in an image list and write target poses: onboard (--observer I: "
+                "relative poses T_BiBj, inter_robot.csv) or overhead (--overhead: truth.csv). "
+                "Bad frames are warned about and counted, never fatal (docs/detection.md).");
+  c_det->add_option("IMAGES_CSV", det.images_csv, "image list with header t,file")->required();
+  c_det->add_option("--camera", det.camera, "camera YAML (OpenCV or ROS camera_info)")->required();
+  c_det->add_option("--targets", det.targets, "target map YAML (tags, T_body_cam, T_body_target)")->required();
+  c_det->add_option("--observer", det.observer, "robot carrying the camera (onboard mode)")->check(CLI::PositiveNumber);
+  c_det->add_option("--overhead", det_overhead, "overhead camera pose YAML (overhead mode)");
+  c_det->add_option("--out", det.out, "output directory")->required();
+  c_det->add_option("--jobs", det.jobs, "worker threads (default: every core)")->check(CLI::NonNegativeNumber);
+  c_det->add_option("--dt", det_dt, "polling period: k = round((t - t0)/dt) (default: k = frame index)")
+      ->check(CLI::PositiveNumber);
+  c_det->add_option("--t0", det.t0, "time of step 0 (default 0)");
+  c_det->add_option("--tolerance", det.tolerance, "max |t - t0 - k dt| in s (default dt/4)");
+  c_det->add_option("--family", det.detector.family, "tag family (default tag36h11)");
+  c_det->add_option("--decimate", det.detector.decimate, "apriltag quad_decimate (default 1)");
+  c_det->add_option("--detector-threads", det.detector.threads, "apriltag threads per image (default 1)");
+  c_det->add_option("--refine-edges", det.detector.refine_edges, "apriltag refine_edges (default true)");
+  c_det->add_option("--corner-refine", det.refine.enabled, "mrloc's sub-pixel edge refinement (default true)");
+  c_det->add_option("--body-z", det.overhead_options.body_z, "overhead: height of the body frames (default 0)");
+  c_det->add_option("--max-rms", det.pose.max_rms_px, "reject fits with a larger RMS, px (default 2)");
+
+  auto* c_cal = app.add_subcommand("calibrate", "Camera calibration: intrinsics from chessboard views, "
+                                                "or the overhead camera's pose from floor tags.");
+  c_cal->require_subcommand(1);
+  CalibrateIntrinsicsRequest cal_in;
+  std::string board = "chessboard:9x6:0.025";
+  auto* c_cal_in = c_cal->add_subcommand("intrinsics", "Intrinsics and distortion from chessboard views (OpenCV).");
+  c_cal_in->add_option("IMAGES", cal_in.images, "chessboard views (PNG, JPEG, ...)")->required();
+  c_cal_in->add_option("--board", board, "chessboard:COLSxROWS:SQUARE, inner corners and metres (default chessboard:9x6:0.025)");
+  c_cal_in->add_option("--out", cal_in.out, "camera YAML to write")->required();
+  c_cal_in->add_option("--max-view-rms", cal_in.options.max_view_rms_px, "reject views above this RMS, px (default 1)");
+  c_cal_in->add_option("--distortion-terms", cal_in.options.distortion_terms, "4, 5 (default) or 8");
+  CalibrateOverheadRequest cal_ov;
+  auto* c_cal_ov = c_cal->add_subcommand("overhead", "The overhead camera's pose from floor tags at known positions "
+                                                     "(robot 0 in the target map).");
+  c_cal_ov->add_option("IMAGES", cal_ov.images, "overhead views (the camera fixed)")->required();
+  c_cal_ov->add_option("--camera", cal_ov.camera, "overhead camera intrinsics YAML")->required();
+  c_cal_ov->add_option("--targets", cal_ov.targets, "target map with floor tags under robot 0")->required();
+  c_cal_ov->add_option("--out", cal_ov.out, "overhead pose YAML to write")->required();
+  c_cal_ov->add_option("--family", cal_ov.detector.family, "tag family (default tag36h11)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -140,6 +187,31 @@ int Main(int argc, char** argv) {
     const ReproduceReport r = RunReproduce(repro, io);
     std::cout << r.markdown;
     info << "mrloc reproduce: " << r.config.string() << " -> " << r.out.string() << "\n";
+  } else if (c_det->parsed()) {
+    if (!det_overhead.empty()) det.overhead = det_overhead;
+    if (det_dt > 0) det.dt = det_dt;
+    const DetectReport r = RunDetect(det, io);
+    for (const auto& w : r.warnings) info << "mrloc detect: warning: " << w << "\n";
+    info << "mrloc detect: " << r.frames << " frames (" << r.missing << " missing, " << r.unreadable
+         << " unreadable, " << r.no_tags << " without tags), " << r.detections << " tags (" << r.unknown_tags
+         << " unknown), " << r.poses << " poses (" << r.rejected << " rejected, " << r.ambiguous << " ambiguous, "
+         << r.resolved_temporal << " resolved by time, " << r.unassociated << " off-step) -> " << det.out.string() << "\n";
+  } else if (c_cal_in->parsed()) {
+    cal_in.options.board = BoardSpec::Parse(board);
+    const IntrinsicsResult r = RunCalibrateIntrinsics(cal_in, io);
+    const PinholeCamera& c = r.camera;
+    std::cout << "view,used,rms_px,note\n";
+    for (const auto& v : r.views)
+      std::cout << v.name << "," << (v.used ? 1 : 0) << "," << (v.rms_px >= 0 ? std::to_string(v.rms_px) : "")
+                << "," << v.rejection << "\n";
+    info << "mrloc calibrate intrinsics: " << r.used_views() << " of " << r.views.size() << " views, RMS "
+         << r.rms_px << " px; fx " << c.fx << " fy " << c.fy << " cx " << c.cx << " cy " << c.cy << " -> "
+         << cal_in.out.string() << "\n";
+  } else if (c_cal_ov->parsed()) {
+    const CalibrateOverheadReport r = RunCalibrateOverhead(cal_ov, io);
+    info << "mrloc calibrate overhead: " << r.tag_ids.size() << " floor tags in " << r.images_used
+         << " image(s), RMS " << r.rms_px << " px; camera at (" << r.T_world_cam.translation().transpose()
+         << ") -> " << cal_ov.out.string() << "\n";
   } else if (c_sim->parsed()) {
     if (sim_trial >= 0) sim.only_trial = sim_trial;
     const SimulateReport r = RunSimulate(sim, io);

@@ -8,7 +8,8 @@ PACKAGES=(
   libeigen3-dev                  # estimate/: Lie groups and linear algebra
   libyaml-cpp-dev                # pipeline/: config files
   libcli11-dev                   # pipeline/: the mrloc CLI
-  libopencv-dev                  # evaluate/: plots (and the image stages)
+  libopencv-dev                  # evaluate/: plots; calib/, detect/: the image stages
+  libapriltag-dev                # detect/: AprilTag detection
   libgtest-dev                   # tests/
   libbenchmark-dev               # bench/
 )
