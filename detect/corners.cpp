@@ -83,17 +83,15 @@ std::vector<Vec2> EdgePoints(const cv::Mat& g, const Vec2& a, const Vec2& b, con
     light /= e;
     dark /= e;
     if (std::abs(light - dark) < min_contrast) continue;  // reversed-border families: dark outside
-    const double mid = 0.5 * (light + dark);
-    // The mid-level crossing nearest the apriltag edge (profile centre).
-    double best = 1e9;
+    // Edge position by area: the profile's light fraction integrates to (edge − start). For an
+    // area-sampled or symmetrically blurred straight edge this is exact, where a mid-grey crossing
+    // of the bilinearly interpolated profile is biased by up to ~0.09 px.
+    double area = 0;
     for (int j = 0; j < 2 * m; ++j) {
-      const double v0 = prof[j] - mid, v1 = prof[j + 1] - mid;
-      if ((v0 >= 0) != (v1 >= 0)) {
-        const double s = (j - m + v0 / (v0 - v1)) * step;
-        if (std::abs(s) < std::abs(best)) best = s;
-      }
+      const double f0 = (prof[j] - dark) / (light - dark), f1 = (prof[j + 1] - dark) / (light - dark);
+      area += 0.5 * (f0 + f1) * step;
     }
-    if (std::abs(best) > half_width) continue;
+    const double best = area - m * step;
     out.push_back(p + best * n);
   }
   return out;

@@ -74,6 +74,7 @@ std::array<TagPoseSolution, 2> SolveTagIppe(const TagObservation& tag, double si
 void TargetPoseOptions::Validate() const {
   if (!(corner_sigma_px > 0)) throw UsageError("target pose corner_sigma_px must be > 0");
   if (!(ambiguity_ratio >= 1)) throw UsageError("target pose ambiguity_ratio must be >= 1");
+  if (!(ambiguity_floor_px > 0)) throw UsageError("target pose ambiguity_floor_px must be > 0");
   if (!(min_edge_sigma_px > 0)) throw UsageError("target pose min_edge_sigma_px must be > 0");
   if (!(max_rms_px > 0)) throw UsageError("target pose max_rms_px must be > 0");
   if (max_iterations < 1) throw UsageError("target pose max_iterations must be >= 1");
@@ -157,24 +158,25 @@ std::optional<TargetPose> EstimateTargetPose(int robot, const std::vector<TagObs
       pose.has_alternative = true;
       pose.T_cam_target_alt = cands[i].r.T_cam_x;
       pose.rms_alt_px = cands[i].r.rms_px;
+      pose.covariance_alt = cands[i].r.covariance;
       break;
     }
   }
   pose.ambiguous = pose.has_alternative &&
-                   pose.rms_alt_px < options.ambiguity_ratio * std::max(pose.rms_px, options.corner_sigma_px);
+                   pose.rms_alt_px < options.ambiguity_ratio * std::max(pose.rms_px, options.ambiguity_floor_px);
   return pose;
 }
 
 bool ResolveByPrevious(TargetPose* pose, const SE3& previous, double max_angle_rad) {
   if (!pose->ambiguous || !pose->has_alternative) return false;
-  const bool best_ok = RotationDistance(pose->T_cam_target, previous) <= max_angle_rad;
-  const bool alt_ok = RotationDistance(pose->T_cam_target_alt, previous) <= max_angle_rad;
-  if (best_ok == alt_ok) return false;
-  if (alt_ok) {
+  const double d_best = RotationDistance(pose->T_cam_target, previous);
+  const double d_alt = RotationDistance(pose->T_cam_target_alt, previous);
+  const double closer = std::min(d_best, d_alt), farther = std::max(d_best, d_alt);
+  if (closer > max_angle_rad || farther < 2 * closer) return false;  // no clear preference
+  if (d_alt < d_best) {
     std::swap(pose->T_cam_target, pose->T_cam_target_alt);
     std::swap(pose->rms_px, pose->rms_alt_px);
-    // The covariance belongs to the branch; recompute is the caller's if needed. Both branches
-    // fit the same corners about equally well, so it is kept as an approximation.
+    std::swap(pose->covariance, pose->covariance_alt);
   }
   pose->ambiguous = false;
   return true;

@@ -32,7 +32,8 @@ std::array<TagPoseSolution, 2> SolveTagIppe(const TagObservation& tag, double si
 struct TargetPoseOptions {
   double corner_sigma_px = 0.1;  // σ_c: noise of unrefined (apriltag) corners, image pixels
   double min_edge_sigma_px = 1e-3;  // floor of the edge-residual σ̂ (noise-free images)
-  double ambiguity_ratio = 1.5;  // ambiguous if the alternative's RMS < ratio·max(best RMS, σ_c)
+  double ambiguity_ratio = 1.5;  // ambiguous if the alternative's RMS < ratio·max(best RMS, floor)
+  double ambiguity_floor_px = 0.02;  // the floor: edge-sample RMS that noise-free renders reach
   double max_rms_px = 2.0;       // reject a target pose whose refined RMS (image px) is larger
   int max_iterations = 30;       // Levenberg–Marquardt iterations of the joint refinement
   void Validate() const;         // throws UsageError
@@ -48,6 +49,7 @@ struct TargetPose {
   bool has_alternative = false;  // a second, distinct local minimum was found
   SE3 T_cam_target_alt;          // the best distinct alternative (the other IPPE branch)
   double rms_alt_px = 0;
+  Mat6 covariance_alt = Mat6::Zero();
   bool ambiguous = false;        // the alternative fits about as well (ambiguity_ratio)
 };
 
@@ -79,8 +81,9 @@ struct RelativePose {
 RelativePose ComposeRelativePose(const SE3& T_bi_ci, const TargetPose& target, const SE3& T_bj_target);
 
 // Temporal consistency for an ambiguous pose: `previous` is the same target's accepted pose in a
-// recent frame. If the alternative is within max_angle_rad of it and the best is not, the two are
-// swapped. Returns true (and clears `ambiguous`) when exactly one branch is within max_angle_rad.
+// neighbouring frame. The branch closer to it in rotation is chosen (swapping best and
+// alternative if need be) when it is within max_angle_rad and the other is at least twice as
+// far. Returns true, and clears `ambiguous`, when it chose.
 bool ResolveByPrevious(TargetPose* pose, const SE3& previous, double max_angle_rad);
 
 // Geodesic angle between two rotations, radians.

@@ -377,7 +377,7 @@ DetectReport RunDetect(const DetectRequest& req, const CommandIo& io) {
     << req.refine.max_shift_px << ", min_contrast: " << req.refine.min_contrast << ", min_edge_points: "
     << req.refine.min_edge_points << "}\n"
     << "target_pose: {corner_sigma_px: " << req.pose.corner_sigma_px << ", min_edge_sigma_px: "
-    << req.pose.min_edge_sigma_px << ", ambiguity_ratio: " << req.pose.ambiguity_ratio << ", max_rms_px: "
+    << req.pose.min_edge_sigma_px << ", ambiguity_ratio: " << req.pose.ambiguity_ratio << ", ambiguity_floor_px: " << req.pose.ambiguity_floor_px << ", max_rms_px: "
     << req.pose.max_rms_px << ", max_iterations: " << req.pose.max_iterations << "}\n"
     << "overhead_pose: {body_z: " << req.overhead_options.body_z << ", max_rms_px: " << req.overhead_options.max_rms_px
     << "}\n"

@@ -182,10 +182,12 @@ cv::Mat Renderer::Render(const SE3& T_world_cam, const std::vector<TexturedQuad>
         const cv::Vec2d a = corner_rays_.at<cv::Vec2d>(r, c), b = corner_rays_.at<cv::Vec2d>(r, c + 1);
         const cv::Vec2d d = corner_rays_.at<cv::Vec2d>(r + 1, c), e = corner_rays_.at<cv::Vec2d>(r + 1, c + 1);
         double sum = 0;
+        // A sheared n×n grid: n² distinct x and y offsets, so the coverage of an axis-aligned
+        // edge is quantised to 1/n² of a pixel, not 1/n (0.008 px instead of 0.06 px at n = 8).
         for (int i = 0; i < ns; ++i) {
-          const double fy = (i + 0.5) / ns;
           for (int j = 0; j < ns; ++j) {
-            const double fxx = (j + 0.5) / ns;
+            const double fy = (i + (j + 0.5) / ns) / ns;
+            const double fxx = (j + (i + 0.5) / ns) / ns;
             const cv::Vec2d p = (1 - fy) * ((1 - fxx) * a + fxx * b) + fy * ((1 - fxx) * d + fxx * e);
             sum += Cast(cq, p[0], p[1], fx.background).value;
           }

@@ -79,7 +79,7 @@ TEST(AprilTag, CornerOrderAndPixelConvention) {
     }
   }
   EXPECT_LT(max_err, 0.5);       // apriltag's own corners: 0.1–0.3 px off
-  EXPECT_LT(max_refined, 0.25);  // line intersections; the pose uses the edge samples themselves
+  EXPECT_LT(max_refined, 0.02);  // mrloc's edge refinement (detect/corners.h): ~0.005 px
   EXPECT_LT(std::abs(sum_dx / n), 0.05);
   EXPECT_LT(std::abs(sum_dy / n), 0.05);
 }

@@ -85,6 +85,7 @@ TEST(TargetPose, RelativePoseAccuracy) {
   const int n = 200;
   int found = 0;
   std::vector<double> pos_rel, rot_deg, rel_pos_rel, rel_rot_deg, nees, nees_rel;
+  int ambiguous = 0;
   for (int i = 0; i < n; ++i) {
     const SE3 T = test::RandomTagPose(rng, cam, 0.16, 0.5, 4.0, 60 * kDeg);
     ImageEffects fx;
@@ -98,6 +99,11 @@ TEST(TargetPose, RelativePoseAccuracy) {
     const double d = T.translation().norm();
     pos_rel.push_back((pose->T_cam_target.translation() - T.translation()).norm() / d);
     rot_deg.push_back(RotationDistance(pose->T_cam_target, T) / kDeg);
+    // A wrong IPPE branch is never returned silently: it is flagged ambiguous.
+    if (rot_deg.back() > 5) {
+      EXPECT_TRUE(pose->ambiguous) << i << ": " << rot_deg.back() << " deg";
+    }
+    ambiguous += pose->ambiguous;
     const RelativePose rel = ComposeRelativePose(T_bi_ci, *pose, T_bj_target);
     const SE3 truth = T_bi_ci * T * T_bj_target.Inverse();
     rel_pos_rel.push_back((rel.T_bi_bj.translation() - truth.translation()).norm() / d);
@@ -106,8 +112,10 @@ TEST(TargetPose, RelativePoseAccuracy) {
     const Vec6 e_cam = (T.Inverse() * pose->T_cam_target).Log();
     const Vec6 e_rel = (truth.Inverse() * rel.T_bi_bj).Log();
     const Vec6 predicted = T_bj_target.Adjoint() * e_cam;
-    nees.push_back(e_cam.dot(pose->covariance.ldlt().solve(e_cam)));
-    nees_rel.push_back(e_rel.dot(rel.covariance.ldlt().solve(e_rel)));
+    if (!pose->ambiguous) {  // the poses mrloc detect writes to inter_robot.csv
+      nees.push_back(e_cam.dot(pose->covariance.ldlt().solve(e_cam)));
+      nees_rel.push_back(e_rel.dot(rel.covariance.ldlt().solve(e_rel)));
+    }
     EXPECT_LT((e_rel - predicted).norm(), 1e-6 + 1e-3 * e_cam.norm()) << i;
   }
   double mn = 0, mr = 0;
@@ -124,11 +132,11 @@ TEST(TargetPose, RelativePoseAccuracy) {
   EXPECT_LT(Median(rot_deg), 1.0);
   EXPECT_LT(Median(rel_rot_deg), 1.0);
   EXPECT_LT(Median(rel_pos_rel), 0.01);
-  // Measured (docs/detection.md): medians 0.02 % of distance and 0.06°.
   RecordProperty("median_position_percent", std::to_string(100 * Median(pos_rel)));
   RecordProperty("median_rotation_deg", std::to_string(Median(rot_deg)));
-  std::printf("recall %d/%d, median position %.3f%% of distance, rotation %.3f deg; T_BiBj %.3f%%, %.3f deg\n",
-              found, n, 100 * Median(pos_rel), Median(rot_deg), 100 * Median(rel_pos_rel), Median(rel_rot_deg));
+  std::printf("recall %d/%d (%d ambiguous), median position %.3f%% of distance, rotation %.3f deg; T_BiBj %.3f%%, %.3f deg\n",
+              found, n, ambiguous, 100 * Median(pos_rel), Median(rot_deg), 100 * Median(rel_pos_rel), Median(rel_rot_deg));
+  EXPECT_LT(ambiguous, n / 5);  // single tags beyond ~2.5 m are often genuinely ambiguous
 }
 
 // Predicted covariance (from each frame's own edge residuals) against the empirical one over noise
@@ -230,9 +238,18 @@ TEST(TargetPose, AmbiguityReportedAndResolvedByOtherTags) {
     // Temporal consistency picks whichever branch is near the previous frame's pose.
     TargetPose p = *pose;
     if (p.ambiguous) {
-      EXPECT_TRUE(ResolveByPrevious(&p, T_cam_target, 5 * kDeg));
+      const double d_best = RotationDistance(p.T_cam_target, T_cam_target);
+      const double d_alt = RotationDistance(p.T_cam_target_alt, T_cam_target);
+      ASSERT_TRUE(ResolveByPrevious(&p, T_cam_target, 15 * kDeg)) << d_best << " " << d_alt;
       EXPECT_FALSE(p.ambiguous);
-      EXPECT_LT(RotationDistance(p.T_cam_target, T_cam_target), 5 * kDeg);
+      EXPECT_NEAR(RotationDistance(p.T_cam_target, T_cam_target), std::min(d_best, d_alt), 1e-12);
+      // Its own covariance goes with the chosen branch.
+      EXPECT_EQ(p.covariance, d_alt < d_best ? pose->covariance_alt : pose->covariance);
+      // A previous pose far from both branches decides nothing.
+      TargetPose q = *pose;
+      EXPECT_FALSE(ResolveByPrevious(&q, T_cam_target * SE3(SO3::FromAxisAngle(Vec3::UnitX(), 1.0), Vec3::Zero()),
+                                     15 * kDeg));
+      EXPECT_TRUE(q.ambiguous);
     }
   }
   EXPECT_GE(ambiguous_single, 5);

@@ -112,6 +112,41 @@ TEST(ImageCli, DetectOnboardWithBadFrames) {
   EXPECT_LE(ambiguous, 1);
   EXPECT_EQ(CountLines(tmp / "out" / "detections.csv"), 1 + 6);
   EXPECT_NE(test::ReadText(tmp / "out" / "detect.yaml").find("unreadable: 1"), std::string::npos);
+
+  // The estimators take the detect stage's inter_robot.csv as it is (covariance columns and all):
+  // robot 1 stands still at the origin, robot 2 moves with exact odometry.
+  auto pose_cells = [](const SE3& T) {
+    const Eigen::Quaterniond q = T.rotation().ToQuaternion();
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", T.translation().x(),
+                  T.translation().y(), T.translation().z(), q.w(), q.x(), q.y(), q.z());
+    return std::string(buf);
+  };
+  std::string initial = "robot,x,y,z,qw,qx,qy,qz\n1," + pose_cells(SE3()) + "\n2," + pose_cells(truth[0]) + "\n";
+  std::string inter_time = "k,robot,x,y,z,qw,qx,qy,qz\n";
+  std::string truth_csv = "k,robot,x,y,z,qw,qx,qy,qz\n";
+  for (int k = 0; k < 5; ++k) {
+    if (k > 0) {
+      inter_time += std::to_string(k) + ",1," + pose_cells(SE3()) + "\n";
+      inter_time += std::to_string(k) + ",2," + pose_cells(truth[k - 1].Inverse() * truth[k]) + "\n";
+    }
+    truth_csv += std::to_string(k) + ",1," + pose_cells(SE3()) + "\n" + std::to_string(k) + ",2," + pose_cells(truth[k]) + "\n";
+  }
+  WriteText(tmp / "out" / "initial.csv", initial);
+  WriteText(tmp / "out" / "inter_time.csv", inter_time);
+  WriteText(tmp / "out" / "truth.csv", truth_csv);
+  const auto e = RunMrloc("estimate " + Q(tmp / "out") + " --estimator rpgo --out " + Q(tmp / "est.csv"));
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  const auto v = RunMrloc("evaluate --truth " + Q(tmp / "out" / "truth.csv") + " --estimates " + Q(tmp / "est.csv") +
+                          " --out " + Q(tmp / "eval"));
+  ASSERT_EQ(v.exit_code, 0) << v.err;
+  CsvReader errs(tmp / "eval" / "errors.csv", {"trial", "k", "robot", "ex", "ey", "ez", "e_pos", "e_rot"});
+  int n = 0;
+  while (errs.Next()) {
+    EXPECT_LT(errs.Double(6), 0.02) << "k " << errs.Int(1) << " robot " << errs.Int(2);
+    ++n;
+  }
+  EXPECT_EQ(n, 10);
 }
 
 TEST(ImageCli, DetectBadInputs) {
