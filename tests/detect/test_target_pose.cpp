@@ -309,3 +309,41 @@ TEST(TargetPose, OcclusionAndImageEdge) {
 
 }  // namespace
 }  // namespace mrloc
+
+namespace mrloc {
+namespace {
+
+// Darker, low-contrast, blurred and noisier images (and a distorted lens): still within the
+// issue's bounds of 1 % of the distance and 1°.
+TEST(TargetPose, BrightnessBlurAndDistortion) {
+  const PinholeCamera cam = test::Camera640(/*distorted=*/true);
+  Renderer renderer(cam);
+  Undistorter und(cam);
+  TagFamily family("tag36h11");
+  AprilTagDetector det(DetectorOptions{});
+  const TargetMap map = OneTagMap(2, 0.16);
+  std::mt19937_64 rng(99);
+  std::vector<double> pos, rot;
+  for (int i = 0; i < 30; ++i) {
+    const SE3 T = test::RandomTagPose(rng, cam, 0.16, 0.5, 2.5, 50 * kDeg);
+    ImageEffects fx;
+    fx.gain = 0.4;
+    fx.offset = 30;
+    fx.blur_sigma = 0.7;
+    fx.noise_sigma = 3;
+    fx.seed = 500 + static_cast<uint64_t>(i);
+    const cv::Mat img = renderer.Render(SE3(), {TagQuad(family, 2, 0.16, T)}, fx);
+    const Frame f = DetectAndObserve(img, det, und);
+    ASSERT_EQ(f.obs.size(), 1u) << i;
+    EXPECT_TRUE(f.obs[0].refined) << i;
+    const auto pose = EstimateTargetPose(2, f.obs, map, und, TargetPoseOptions{});
+    ASSERT_TRUE(pose.has_value());
+    pos.push_back((pose->T_cam_target.translation() - T.translation()).norm() / T.translation().norm());
+    rot.push_back(RotationDistance(pose->T_cam_target, T) / kDeg);
+  }
+  EXPECT_LT(Median(pos), 0.01);
+  EXPECT_LT(Median(rot), 1.0);
+}
+
+}  // namespace
+}  // namespace mrloc
