@@ -5,7 +5,9 @@ add_library(mrloc_datasets
   sim/simulator.cpp
   sim/vmf.cpp
   render/renderer.cpp
+  odometry/diff_drive.cpp
+  sim/recorded_run.cpp
 )
 add_library(mrloc::datasets ALIAS mrloc_datasets)
-target_link_libraries(mrloc_datasets PUBLIC mrloc::estimate mrloc::detect opencv_core
-                      PRIVATE opencv_imgproc opencv_calib3d mrloc_warnings)
+target_link_libraries(mrloc_datasets PUBLIC mrloc::estimate mrloc::detect mrloc::calib opencv_core
+                      PRIVATE opencv_imgproc opencv_calib3d opencv_imgcodecs mrloc_warnings)

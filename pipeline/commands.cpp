@@ -15,6 +15,9 @@
 #include "estimate/graph/project.h"
 #include "evaluate/errors.h"
 #include "pipeline/config.h"
+#include "pipeline/run.h"
+#include "datasets/sim/recorded_run.h"
+#include "datasets/sim/seed.h"
 #include "pipeline/progress.h"
 
 namespace mrloc {
@@ -246,22 +249,49 @@ EvaluateReport RunEvaluate(const EvaluateRequest& request, const CommandIo& io) 
   return report;
 }
 
+// OUT/simulate.yaml: the request and the options in effect.
+void WriteSimulateYaml(const SimulateRequest& request, const std::string& options_yaml) {
+  fs::create_directories(request.out);
+  std::ostringstream y;
+  y << "# mrloc simulate: the values in effect\n"
+    << "config: " << Quoted(request.config) << "\n"
+    << "trials: " << request.trials << "\n"
+    << "seed: " << request.seed << "  # trial t uses TrialSeed(seed, t) (datasets/sim/seed.h)\n"
+    << options_yaml;
+  WriteFileAtomic(request.out / "simulate.yaml", y.str());
+}
+
 SimulateReport RunSimulate(const SimulateRequest& request, const CommandIo& io) {
   if (request.trials < 1) throw UsageError("--trials must be >= 1");
-  const SimOptions options = LoadSimulateOptions(request.config);
-  fs::create_directories(request.out);
-  {
-    std::ostringstream y;
-    y << "# mrloc simulate: the values in effect\n"
-      << "config: " << Quoted(request.config) << "\n"
-      << "trials: " << request.trials << "\n"
-      << "seed: " << request.seed << "  # trial t uses TrialSeed(seed, t) (datasets/sim/seed.h)\n"
-      << SimulateOptionsYaml(options);
-    WriteFileAtomic(request.out / "simulate.yaml", y.str());
+  if (request.only_trial && *request.only_trial < 0) throw UsageError("--trial must be >= 0");
+  if (ConfigHasSection(request.config, "recorded_run")) {
+    // Full recorded runs with images (docs/run-format.md): OUT/trial_NNNN/run.yaml, ...
+    const RecordedRunOptions options = LoadRecordedRunOptions(request.config);
+    WriteSimulateYaml(request, RecordedRunOptionsYaml(options));
+    SimulateReport report;
+    const int first = request.only_trial.value_or(0);
+    const int end = request.only_trial ? first + 1 : request.trials;
+    auto progress = MakeProgress(io, "simulate runs", end - first);
+    for (int t = first; t < end; ++t) {
+      // Written beside and renamed into place, so an interrupted trial leaves no half run.
+      const fs::path final_dir = request.out / TrialName(t);
+      const fs::path tmp = request.out / (TrialName(t) + ".tmp");
+      std::error_code ec;
+      fs::remove_all(tmp, ec);
+      SimulateRecordedRun(options, TrialSeed(request.seed, static_cast<std::uint64_t>(t)), tmp);
+      fs::remove_all(final_dir, ec);
+      fs::rename(tmp, final_dir);
+      progress->Update(t - first + 1);
+    }
+    progress->Finish();
+    report.trials = end - first;
+    report.recorded_runs = true;
+    return report;
   }
+  const SimOptions options = LoadSimulateOptions(request.config);
+  WriteSimulateYaml(request, SimulateOptionsYaml(options));
   SimulateReport report;
   auto progress = MakeProgress(io, "simulate", request.only_trial ? 1 : request.trials);
-  if (request.only_trial && *request.only_trial < 0) throw UsageError("--trial must be >= 0");
   const int first = request.only_trial.value_or(0);
   const int end = request.only_trial ? first + 1 : request.trials;
   for (int t = first; t < end; ++t) {

@@ -77,6 +77,7 @@ struct SimulateRequest {
 struct SimulateReport {
   int trials = 0;
   long inter_robot_rows = 0;  // over all trials
+  bool recorded_runs = false; // the config's recorded_run section: run directories with images
 };
 SimulateReport RunSimulate(const SimulateRequest& request, const CommandIo& io);
 

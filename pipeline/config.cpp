@@ -1,4 +1,5 @@
 #include "pipeline/config.h"
+#include "pipeline/run.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -52,6 +53,76 @@ void Visit(SimOptions& o, V& v) {
 
 template <typename V>
 void Visit(DeadReckoningOptions&, V&) {}
+
+template <typename V>
+void Visit(RecordedRunOptions& o, V& v) {
+  v("robots", o.robots);
+  v("duration", o.duration);
+  v("dt", o.dt);
+  v("speed", o.speed);
+  v("spacing", o.spacing);
+  v("yaw_rate_sigma", o.yaw_rate_sigma);
+  v("speed_jitter", o.speed_jitter);
+  v("wheel_radius", o.wheel_radius);
+  v("track_width", o.track_width);
+  v("ticks_per_rev", o.ticks_per_rev);
+  v("radius_error", o.radius_error);
+  v("slip_k", o.slip_k);
+  v("encoder_rate", o.encoder_rate);
+  v("camera_width", o.camera_width);
+  v("camera_height", o.camera_height);
+  v("camera_f", o.camera_f);
+  v("drop_fraction", o.drop_fraction);
+  v("overhead_width", o.overhead_width);
+  v("overhead_height", o.overhead_height);
+  v("overhead_f", o.overhead_f);
+  v("overhead_height_m", o.overhead_height_m);
+  v("overhead_every", o.overhead_every);
+  v("image_noise", o.image_noise);
+  v("image_blur", o.image_blur);
+  v("image_format", o.image_format);
+  v("jpeg_quality", o.jpeg_quality);
+  v("tag_size", o.tag_size);
+  v("top_tag_size", o.top_tag_size);
+}
+
+// run.yaml's sections.
+template <typename V>
+void VisitRun(RunConfig& o, V& v) {
+  v("name", o.name);
+  v("dt", o.dt);
+  v("t0", o.t0);
+  v("steps", o.steps);
+  v("tolerance", o.tolerance);
+  v("targets", o.targets);
+  v("relative", o.relative);
+}
+template <typename V>
+void VisitTruth(RunConfig& o, V& v) {
+  v("source", o.truth_source);
+  v("camera", o.truth_camera);
+  v("pose", o.truth_pose);
+  v("images", o.truth_images);
+  v("file", o.truth_file);
+  v("body_z", o.body_z);
+}
+template <typename V>
+void Visit(RunRobotConfig& o, V& v) {
+  v("id", o.id);
+  v("camera", o.camera);
+  v("images", o.images);
+  v("odometry", o.odometry);
+  v("odometry_type", o.odometry_type);
+  v("wheel_radius", o.wheel.wheel_radius);
+  v("track_width", o.wheel.track_width);
+  v("ticks_per_rev", o.wheel.ticks_per_rev);
+  v("k_wheel", o.wheel.k_wheel);
+  v("k_yaw", o.wheel.k_yaw);
+  v("k_yaw_per_m", o.wheel.k_yaw_per_m);
+  v("max_gap", o.wheel.max_gap);
+  v("gyro", o.gyro);
+  v("gyro_sigma", o.gyro_sigma);
+}
 
 template <typename V>
 void Visit(StudyOptions& o, V& v) {
@@ -189,7 +260,7 @@ class FieldWriter {
   bool any_ = false;
 };
 
-YAML::Node LoadConfig(const fs::path& file) {
+YAML::Node LoadYamlFile(const fs::path& file, const std::set<std::string>& sections) {
   std::error_code ec;
   if (!fs::exists(file, ec)) throw InputError(file, 0, "config file not found");
   YAML::Node root;
@@ -202,8 +273,6 @@ YAML::Node LoadConfig(const fs::path& file) {
   }
   if (root.IsNull()) return root;
   if (!root.IsMap()) throw InputError(file, LineOf(root), "a config file is a map of sections");
-  std::set<std::string> sections = {"simulate", "study"};
-  for (const auto& e : KnownEstimators()) sections.insert(e.name);
   for (auto it = root.begin(); it != root.end(); ++it) {
     const std::string key = it->first.as<std::string>();
     if (sections.count(key)) continue;
@@ -211,6 +280,12 @@ YAML::Node LoadConfig(const fs::path& file) {
                      "unknown section '" + key + "' (known: " + JoinNames(sections) + ")");
   }
   return root;
+}
+
+YAML::Node LoadConfig(const fs::path& file) {
+  std::set<std::string> sections = {"simulate", "study", "recorded_run"};
+  for (const auto& e : KnownEstimators()) sections.insert(e.name);
+  return LoadYamlFile(file, sections);
 }
 
 // Reads `Options` from section `name` of `config` (or defaults), validates, and describes it.
@@ -313,6 +388,126 @@ std::string StudyOptionsYaml(const StudyOptions& options) { return Describe(opti
 
 std::string SimulateOptionsYaml(const SimOptions& options) {
   return Describe(options, "simulate");
+}
+
+RecordedRunOptions LoadRecordedRunOptions(const fs::path& config) {
+  return ReadOptions<RecordedRunOptions>(config, "recorded_run");
+}
+
+std::string RecordedRunOptionsYaml(const RecordedRunOptions& options) { return Describe(options, "recorded_run"); }
+
+bool ConfigHasSection(const fs::path& config, const std::string& name) {
+  const YAML::Node root = LoadConfig(config);
+  return root.IsMap() && root[name];
+}
+
+RunConfig LoadRunConfig(const fs::path& run_dir) {
+  const fs::path file = run_dir / "run.yaml";
+  std::error_code ec;
+  if (!fs::is_directory(run_dir, ec)) throw InputError(run_dir, 0, "not a run directory");
+  if (!fs::exists(file, ec)) throw InputError(file, 0, "missing: a run directory holds run.yaml (docs/run-format.md)");
+  const YAML::Node root = LoadYamlFile(file, {"run", "ground_truth", "robots"});
+  RunConfig run;
+  run.dir = run_dir;
+  run.name = run_dir.filename().string();
+  {
+    FieldReader r(root["run"], file, "run");
+    VisitRun(run, r);
+    r.Finish();
+  }
+  {
+    FieldReader r(root["ground_truth"], file, "ground_truth");
+    VisitTruth(run, r);
+    r.Finish();
+  }
+  const YAML::Node robots = root["robots"];
+  if (!robots || !robots.IsSequence() || robots.size() == 0)
+    throw InputError(file, robots ? LineOf(robots) : 0, "robots: expected a list of robots (id, odometry, ...)");
+  for (std::size_t i = 0; i < robots.size(); ++i) {
+    RunRobotConfig rc;
+    FieldReader r(robots[i], file, "robots[" + std::to_string(i) + "]");
+    Visit(rc, r);
+    r.Finish();
+    const long line = LineOf(robots[i]);
+    if (rc.id < 1) throw InputError(file, line, "robots[" + std::to_string(i) + "].id must be >= 1");
+    for (const auto& other : run.robots)
+      if (other.id == rc.id) throw InputError(file, line, "robot " + std::to_string(rc.id) + " is listed twice");
+    if (rc.odometry.empty()) throw InputError(file, line, "robot " + std::to_string(rc.id) + ": odometry is required");
+    if (rc.odometry_type != "ticks" && rc.odometry_type != "velocity")
+      throw InputError(file, line, "robot " + std::to_string(rc.id) + ": odometry_type must be ticks or velocity");
+    if (rc.images.empty() != rc.camera.empty())
+      throw InputError(file, line, "robot " + std::to_string(rc.id) + ": images and camera go together");
+    try {
+      rc.wheel.Validate();
+    } catch (const UsageError& e) {
+      throw InputError(file, line, "robot " + std::to_string(rc.id) + ": " + e.what());
+    }
+    if (!(rc.gyro_sigma > 0)) throw InputError(file, line, "robot " + std::to_string(rc.id) + ": gyro_sigma must be > 0");
+    run.robots.push_back(rc);
+  }
+  if (!(run.dt > 0)) throw InputError(file, 0, "run.dt must be > 0");
+  if (run.steps < 0) throw InputError(file, 0, "run.steps must be >= 0");
+  if (run.truth_source != "overhead" && run.truth_source != "file")
+    throw InputError(file, 0, "ground_truth.source must be overhead or file");
+  // Every referenced file must exist: a missing stream is a clear error, never a silent drop.
+  auto need = [&](const std::string& key, const std::string& rel) {
+    if (rel.empty()) return;
+    if (!fs::exists(run.Path(rel), ec)) throw InputError(file, 0, key + ": " + run.Path(rel).string() + " not found");
+  };
+  bool any_images = false;
+  for (const auto& rc : run.robots) {
+    const std::string who = "robot " + std::to_string(rc.id);
+    need(who + " odometry", rc.odometry);
+    need(who + " camera", rc.camera);
+    need(who + " images", rc.images);
+    need(who + " gyro", rc.gyro);
+    any_images |= !rc.images.empty();
+  }
+  if (run.truth_source == "overhead") {
+    if (run.truth_camera.empty() || run.truth_pose.empty() || run.truth_images.empty())
+      throw InputError(file, 0, "ground_truth: source overhead needs camera, pose and images");
+    need("ground_truth.camera", run.truth_camera);
+    need("ground_truth.pose", run.truth_pose);
+    need("ground_truth.images", run.truth_images);
+    any_images = true;
+  } else {
+    if (run.truth_file.empty()) throw InputError(file, 0, "ground_truth: source file needs file");
+    need("ground_truth.file", run.truth_file);
+  }
+  if (any_images && run.targets.empty()) throw InputError(file, 0, "run.targets (the target map) is needed with images");
+  need("run.targets", run.targets);
+  need("run.relative", run.relative);
+  return run;
+}
+
+std::string RunConfigYaml(const RunConfig& run) {
+  RunConfig copy = run;
+  std::string out;
+  {
+    FieldWriter w("run");
+    VisitRun(copy, w);
+    out += w.str();
+  }
+  {
+    FieldWriter w("ground_truth");
+    VisitTruth(copy, w);
+    out += w.str();
+  }
+  out += "robots:\n";
+  for (RunRobotConfig rc : copy.robots) {
+    FieldWriter w("x");
+    Visit(rc, w);
+    // "x:\n  id: 1\n  camera: ..." → "  - id: 1\n    camera: ..."
+    std::istringstream lines(w.str());
+    std::string line;
+    std::getline(lines, line);
+    bool first = true;
+    while (std::getline(lines, line)) {
+      out += (first ? "  - " : "    ") + line.substr(2) + "\n";
+      first = false;
+    }
+  }
+  return out;
 }
 
 }  // namespace mrloc

@@ -10,6 +10,7 @@
 #include "pipeline/commands.h"
 #include "pipeline/config.h"
 #include "pipeline/image_stages.h"
+#include "pipeline/process.h"
 #include "pipeline/progress.h"
 #include "pipeline/reproduce.h"
 
@@ -153,6 +154,22 @@ int Main(int argc, char** argv) {
   c_cal_ov->add_option("--out", cal_ov.out, "overhead pose YAML to write")->required();
   c_cal_ov->add_option("--family", cal_ov.detector.family, "tag family (default tag36h11)");
 
+  ProcessRequest proc;
+  std::string proc_config;
+  auto* c_process = app.add_subcommand(
+      "process", "A recorded run directory through every stage: odometry fusion, detection and relative "
+                 "poses, ground truth, the measurement set and its projections, dr/drpgo/rpgo, evaluation, "
+                 "report.md and paths.png. Cached: a stage reruns only when its inputs changed (docs/run-format.md).");
+  c_process->add_option("RUN_DIR", proc.run_dir, "run directory with run.yaml")->required();
+  c_process->add_option("--out", proc.out, "output directory")->required();
+  c_process->add_option("--estimators", proc.estimators, "estimators (default dr,drpgo,rpgo)")->delimiter(',');
+  c_process->add_option("--variants", proc.variants,
+                        "measurement types (default pose,orientation,position,bearing,distance)")->delimiter(',');
+  c_process->add_option("--config", proc_config, "YAML file with estimator sections");
+  c_process->add_option("--jobs", proc.jobs, "worker threads (default: every core)")->check(CLI::NonNegativeNumber);
+  c_process->add_flag("--force", proc.force, "rerun every stage, ignoring the cache");
+  c_process->add_option("--robot", proc.plot_robot, "robot drawn in paths.png (default 1)")->check(CLI::PositiveNumber);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -187,6 +204,14 @@ int Main(int argc, char** argv) {
     const ReproduceReport r = RunReproduce(repro, io);
     std::cout << r.markdown;
     info << "mrloc reproduce: " << r.config.string() << " -> " << r.out.string() << "\n";
+  } else if (c_process->parsed()) {
+    if (!proc_config.empty()) proc.config = proc_config;
+    const ProcessReport r = RunProcess(proc, io);
+    for (const auto& w : r.warnings) info << "mrloc process: warning: " << w << "\n";
+    std::cout << r.markdown;
+    info << "mrloc process: " << r.robots << " robots, " << r.steps << " steps, " << r.inter_robot_rows
+         << " inter-robot measurements, " << r.warnings.size() << " warning(s) -> " << proc.out.string()
+         << "/report.md\n";
   } else if (c_det->parsed()) {
     if (!det_overhead.empty()) det.overhead = det_overhead;
     if (det_dt > 0) det.dt = det_dt;
@@ -215,8 +240,11 @@ int Main(int argc, char** argv) {
   } else if (c_sim->parsed()) {
     if (sim_trial >= 0) sim.only_trial = sim_trial;
     const SimulateReport r = RunSimulate(sim, io);
-    info << "mrloc simulate: " << r.trials << " trial(s), " << r.inter_robot_rows
-              << " inter-robot rows -> " << sim.out.string() << "\n";
+    if (r.recorded_runs)
+      info << "mrloc simulate: " << r.trials << " recorded run(s) -> " << sim.out.string() << "\n";
+    else
+      info << "mrloc simulate: " << r.trials << " trial(s), " << r.inter_robot_rows
+           << " inter-robot rows -> " << sim.out.string() << "\n";
   }
   return 0;
 }

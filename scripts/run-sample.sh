@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
-# The main job on the bundled default: simulate 20 trials of a 5-robot team with pose
-# measurements (configs/sim/default.yaml), run every estimator on each trial (in parallel over
-# the cores), and print the bias/std/RMS table of each. Outputs go to out/sample/ (or $1).
+# The main job on the bundled samples:
+# 1. `mrloc process` on the recorded sample run (datasets/sample/run: two robots, wheel encoders,
+#    onboard and overhead camera images), every stage from images to the error table;
+# 2. a Monte Carlo study: 20 simulated trials of a 5-robot team with pose measurements
+#    (configs/sim/default.yaml), every estimator on each trial, the bias/std/RMS tables.
+# Outputs go to out/sample/ (or $1).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 MRLOC=build/release/pipeline/mrloc
@@ -10,6 +13,11 @@ TRIALS=${TRIALS:-20}
 ESTIMATORS=${ESTIMATORS:-dr drpgo rpgo}
 JOBS=${JOBS:-$(nproc)}
 
+echo "== mrloc process datasets/sample/run (report: $OUT/run/report.md)"
+"$MRLOC" process datasets/sample/run --out "$OUT/run"
+echo
+
+echo "== Monte Carlo: $TRIALS simulated trials"
 "$MRLOC" simulate --config configs/sim/default.yaml --trials "$TRIALS" --seed 1 --out "$OUT/sim"
 for est in $ESTIMATORS; do
   echo "running $est on $TRIALS trials ($JOBS at a time)" >&2
@@ -23,4 +31,4 @@ for est in $ESTIMATORS; do
     --out "$OUT/eval_$est" --label "$est" --steps 0,100,200 -q
 done
 echo
-echo "Results in $OUT/: per-step errors eval_*/errors.csv, summaries eval_*/summary.csv"
+echo "Results in $OUT/: run/report.md (the recorded run); per-step errors eval_*/errors.csv, summaries eval_*/summary.csv"

@@ -314,4 +314,13 @@ void WriteMeasurementSetAtomic(const fs::path& dir, const MeasurementSet& set) {
   fs::rename(tmp, dir);
 }
 
+std::string FormatPoseCells(const SE3& T) {
+  const Eigen::Quaterniond q = T.rotation().ToQuaternion();
+  std::string s;
+  CsvLineWriter w(&s);
+  w.Double(T.translation().x()).Double(T.translation().y()).Double(T.translation().z());
+  w.Double(q.w()).Double(q.x()).Double(q.y()).Double(q.z());
+  return s;
+}
+
 }  // namespace mrloc

@@ -32,6 +32,8 @@ PoseTable ReadPoseTable(const std::filesystem::path& path);
 // Writes `poses` sorted by (k, robot), quaternions with qw >= 0.
 void WritePoseTable(const std::filesystem::path& path, const PoseTable& poses);
 std::string FormatPoseTable(const PoseTable& poses);
+// "x,y,z,qw,qx,qy,qz" of T (round-trip digits, qw >= 0), no newline.
+std::string FormatPoseCells(const SE3& T);
 
 // The inter_robot.csv text for `rows` (exposed for tests and tools).
 std::string FormatInterRobot(const std::vector<InterRobotRow>& rows);

@@ -1,0 +1,593 @@
+#include "pipeline/process.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <atomic>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "calib/camera_io.h"
+#include "datasets/io/csv.h"
+#include "datasets/io/measurement_io.h"
+#include "datasets/odometry/diff_drive.h"
+#include "estimate/common/error.h"
+#include "evaluate/errors.h"
+#include "evaluate/plot.h"
+#include "pipeline/config.h"
+#include "pipeline/image_stages.h"
+#include "pipeline/run.h"
+
+namespace mrloc {
+namespace fs = std::filesystem;
+namespace {
+
+// FNV-1a over strings and over files' path, size and modification time.
+class Fingerprint {
+ public:
+  Fingerprint& Add(const std::string& s) {
+    for (unsigned char c : s) h_ = (h_ ^ c) * 1099511628211ull;
+    h_ = (h_ ^ 0xff) * 1099511628211ull;
+    return *this;
+  }
+  Fingerprint& File(const fs::path& p) {
+    std::error_code ec;
+    Add(p.string());
+    const auto size = fs::file_size(p, ec);
+    Add(ec ? std::string("missing") : std::to_string(size));
+    const auto t = fs::last_write_time(p, ec);
+    Add(ec ? std::string("-") : std::to_string(t.time_since_epoch().count()));
+    return *this;
+  }
+  // An image list and every file it names.
+  Fingerprint& ImageList(const fs::path& csv) {
+    File(csv);
+    std::ifstream in(csv);
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      const auto c = line.find(',');
+      if (c == std::string::npos || line.empty() || line[0] == '#') continue;
+      const fs::path f(line.substr(c + 1));
+      File(f.is_absolute() ? f : csv.parent_path() / f);
+    }
+    return *this;
+  }
+  std::string Hex() const {
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h_));
+    return buf;
+  }
+
+ private:
+  std::uint64_t h_ = 1469598103934665603ull;
+};
+
+bool UpToDate(const fs::path& stage, const std::string& fp, bool force) {
+  if (force) return false;
+  std::ifstream in(stage / ".fingerprint");
+  std::string s;
+  return in && std::getline(in, s) && s == fp;
+}
+void MarkDone(const fs::path& stage, const std::string& fp) { WriteFileAtomic(stage / ".fingerprint", fp + "\n"); }
+
+
+SE3 ReadPose(const CsvReader& r, std::size_t first) {
+  const double qw = r.Double(first + 3), qx = r.Double(first + 4), qy = r.Double(first + 5), qz = r.Double(first + 6);
+  const double n = std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
+  if (!(std::abs(n - 1) <= 1e-6)) throw InputError(r.path(), r.line(), "quaternion norm is not 1");
+  return SE3(SO3::FromQuaternion(qw, qx, qy, qz), Vec3(r.Double(first), r.Double(first + 1), r.Double(first + 2)));
+}
+
+std::string CovHeader() {
+  std::string s;
+  const char* ax[6] = {"x", "y", "z", "rx", "ry", "rz"};
+  for (int r = 0; r < 6; ++r)
+    for (int c = r; c < 6; ++c) s += std::string(",cov_") + ax[r] + "_" + ax[c];
+  return s;
+}
+
+struct Timer {
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  double Seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
+};
+
+// Ground-truth samples of one robot, sorted by time.
+struct TruthSample {
+  double t;
+  SE3 T;
+};
+
+SE3 Interpolate(const SE3& a, const SE3& b, double f) {
+  const Vec3 w = (a.rotation().Inverse() * b.rotation()).Log();
+  return SE3(a.rotation() * SO3::Exp(f * w), (1 - f) * a.translation() + f * b.translation());
+}
+
+int Jobs(int j) { return j > 0 ? j : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
+
+}  // namespace
+
+ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
+  const RunConfig run = LoadRunConfig(req.run_dir);
+  for (const auto& v : req.variants)
+    if (v != "pose" && v != "orientation" && v != "position" && v != "bearing" && v != "distance")
+      throw UsageError("process: unknown variant '" + v + "' (pose, orientation, position, bearing, distance)");
+  for (const auto& e : req.estimators) (void)MakeEstimator(e, req.config);  // validates names and config
+  std::ostream& log = io.log ? *io.log : std::cerr;
+  const bool talk = io.log != nullptr;
+  ProcessReport rep;
+  rep.robots = static_cast<int>(run.robots.size());
+  const fs::path stages = req.out / "stages";
+  fs::create_directories(stages);
+  const std::string options_fp = RunConfigYaml(run);
+  auto stage_done = [&](const std::string& name, bool cached, const Timer& t) {
+    rep.stages.push_back({name, cached, t.Seconds()});
+    if (talk) log << "mrloc process: " << name << (cached ? " (cached)" : "") << "\n";
+  };
+  const double tol = run.Tolerance();
+  Fingerprint upstream;  // of every stage feeding the measurement set
+  upstream.Add("measurements v1").Add(options_fp);
+  for (const auto& v : req.variants) upstream.Add(v);
+  auto read_fp = [](const fs::path& stage) {
+    std::ifstream in(stage / ".fingerprint");
+    std::string s;
+    std::getline(in, s);
+    return s;
+  };
+
+  // 1. Odometry fusion → inter_time rows.
+  int steps = run.steps;
+  {
+    Timer timer;
+    const fs::path dir = stages / "odometry";
+    Fingerprint fp;
+    fp.Add("odometry v1").Add(options_fp);
+    for (const auto& r : run.robots) {
+      fp.File(run.Path(r.odometry));
+      if (!r.gyro.empty()) fp.File(run.Path(r.gyro));
+    }
+    const bool cached = UpToDate(dir, fp.Hex(), req.force);
+    if (!cached) {
+      fs::create_directories(dir);
+      std::map<int, OdometryIntegrator> odo;
+      std::map<int, std::vector<OdometrySample>> gyro;
+      int reach = std::numeric_limits<int>::max();
+      std::vector<std::string> warnings;
+      for (const auto& r : run.robots) {
+        const auto kind = r.odometry_type == "ticks" ? OdometryKind::kTicks : OdometryKind::kVelocity;
+        auto samples = ReadOdometry(run.Path(r.odometry), kind);
+        if (samples.size() < 2) throw InputError(run.Path(r.odometry), 0, "needs at least two samples");
+        OdometryIntegrator it(kind, r.wheel, std::move(samples));
+        if (it.t_begin() > run.t0 + 1e-9)
+          throw InputError(run.Path(r.odometry), 0, "starts at t = " + FormatDouble(it.t_begin()) +
+                                                        ", after step 0 (t0 = " + FormatDouble(run.t0) + ")");
+        for (const auto& [t, len] : it.Gaps())
+          warnings.push_back("robot " + std::to_string(r.id) + ": odometry gap of " + FormatDouble(len) + " s at t = " +
+                             FormatDouble(t) + " (integrated across)");
+        reach = std::min(reach, static_cast<int>(std::floor((it.t_end() - run.t0) / run.dt + 1e-9)) + 1);
+        if (!r.gyro.empty()) gyro[r.id] = ReadGyro(run.Path(r.gyro));
+        odo.emplace(r.id, std::move(it));
+      }
+      if (steps == 0) steps = reach;
+      if (steps > reach) {
+        warnings.push_back("odometry reaches step " + std::to_string(reach - 1) + " only; run.steps " +
+                           std::to_string(steps) + " cut to " + std::to_string(reach));
+        steps = reach;
+      }
+      std::string csv = "k,robot,x,y,z,qw,qx,qy,qz" + CovHeader() + "\n";
+      for (int k = 1; k < steps; ++k)
+        for (const auto& r : run.robots) {
+          const double ta = run.t0 + (k - 1) * run.dt, tb = run.t0 + k * run.dt;
+          PlanarIncrement inc = odo.at(r.id).Between(ta, tb);
+          if (gyro.count(r.id)) FuseYaw(&inc, IntegrateGyro(gyro[r.id], ta, tb), r.gyro_sigma * r.gyro_sigma * run.dt);
+          csv += std::to_string(k) + "," + std::to_string(r.id) + "," + FormatPoseCells(inc.ToSE3());
+          const Mat6 S = inc.TangentCovariance();
+          for (int a = 0; a < 6; ++a)
+            for (int b = a; b < 6; ++b) { csv += ","; csv += FormatDouble(S(a, b)); }
+          csv += "\n";
+        }
+      WriteFileAtomic(dir / "inter_time.csv", csv);
+      std::string w;
+      for (const auto& x : warnings) w += x + "\n";
+      WriteFileAtomic(dir / "warnings.txt", w);
+      WriteFileAtomic(dir / "steps.txt", std::to_string(steps) + "\n");
+      MarkDone(dir, fp.Hex());
+    }
+    {
+      std::ifstream in(dir / "steps.txt");
+      in >> steps;
+      std::ifstream w(dir / "warnings.txt");
+      for (std::string line; std::getline(w, line);) if (!line.empty()) rep.warnings.push_back(line);
+    }
+    upstream.Add(read_fp(dir));
+    stage_done("odometry", cached, timer);
+  }
+  rep.steps = steps;
+  if (steps < 2) throw InputError(run.dir / "run.yaml", 0, "the run has fewer than 2 steps");
+  const int K = steps - 1;
+
+  // 2. Detection on each robot's camera → inter_robot pose rows.
+  DetectRequest base;
+  base.dt = run.dt;
+  base.t0 = run.t0;
+  base.tolerance = tol;
+  base.jobs = req.jobs;
+  for (const auto& r : run.robots) {
+    if (r.images.empty()) continue;
+    Timer timer;
+    const fs::path dir = stages / ("detect_" + std::to_string(r.id));
+    Fingerprint fp;
+    fp.Add("detect v1").Add(options_fp).Add(std::to_string(r.id)).File(run.Path(r.camera)).File(run.Path(run.targets));
+    fp.ImageList(run.Path(r.images));
+    const bool cached = UpToDate(dir, fp.Hex(), req.force);
+    if (!cached) {
+      DetectRequest d = base;
+      d.images_csv = run.Path(r.images);
+      d.camera = run.Path(r.camera);
+      d.targets = run.Path(run.targets);
+      d.observer = r.id;
+      d.out = dir;
+      const TargetMap map = ReadTargetMap(d.targets);
+      d.detector.family = map.family;
+      CommandIo quiet{nullptr, false};
+      const DetectReport dr = RunDetect(d, quiet);
+      std::string w;
+      for (const auto& x : dr.warnings) w += "robot " + std::to_string(r.id) + " camera: " + x + "\n";
+      WriteFileAtomic(dir / "warnings.txt", w);
+      MarkDone(dir, fp.Hex());
+    }
+    std::ifstream w(dir / "warnings.txt");
+    for (std::string line; std::getline(w, line);) if (!line.empty()) rep.warnings.push_back(line);
+    upstream.Add(read_fp(dir));
+    stage_done("detect robot " + std::to_string(r.id), cached, timer);
+  }
+
+  // 3. Ground truth at the steps.
+  {
+    Timer timer;
+    const fs::path dir = stages / "truth";
+    Fingerprint fp;
+    fp.Add("truth v1").Add(options_fp).Add(std::to_string(steps));
+    if (run.truth_source == "overhead") {
+      fp.File(run.Path(run.truth_camera)).File(run.Path(run.truth_pose)).File(run.Path(run.targets));
+      fp.ImageList(run.Path(run.truth_images));
+    } else {
+      fp.File(run.Path(run.truth_file));
+    }
+    const bool cached = UpToDate(dir, fp.Hex(), req.force);
+    if (!cached) {
+      fs::create_directories(dir);
+      std::string warnings;
+      if (run.truth_source == "overhead") {
+        DetectRequest d = base;
+        d.images_csv = run.Path(run.truth_images);
+        d.camera = run.Path(run.truth_camera);
+        d.targets = run.Path(run.targets);
+        d.overhead = run.Path(run.truth_pose);
+        d.overhead_options.body_z = run.body_z;
+        d.out = dir;
+        d.detector.family = ReadTargetMap(d.targets).family;
+        CommandIo quiet{nullptr, false};
+        const DetectReport dr = RunDetect(d, quiet);
+        for (const auto& x : dr.warnings) warnings += "overhead camera: " + x + "\n";
+      } else {
+        // t,robot,x,y,z,qw,qx,qy,qz or t,robot,x,y,heading; linear/slerp interpolation onto the
+        // steps between samples at most `tol` + dt apart in time.
+        const fs::path file = run.Path(run.truth_file);
+        std::map<int, std::vector<TruthSample>> samples;
+        {
+          std::ifstream in(file);
+          std::string header;
+          std::getline(in, header);
+          const bool planar = header.rfind("t,robot,x,y,heading", 0) == 0;
+          CsvReader r(file, planar ? std::vector<std::string_view>{"t", "robot", "x", "y", "heading"}
+                                   : std::vector<std::string_view>{"t", "robot", "x", "y", "z", "qw", "qx", "qy", "qz"});
+          long duplicates = 0;
+          while (r.Next()) {
+            TruthSample s;
+            s.t = r.Double(0);
+            const int robot = r.Int(1);
+            s.T = planar ? SE3(SO3::FromAxisAngle(Vec3::UnitZ(), r.Double(4)), Vec3(r.Double(2), r.Double(3), 0.0))
+                         : ReadPose(r, 2);
+            auto& v = samples[robot];
+            if (!v.empty() && s.t < v.back().t)
+              throw InputError(file, r.line(), "time goes backwards for robot " + std::to_string(robot));
+            if (!v.empty() && s.t == v.back().t) { ++duplicates; continue; }
+            v.push_back(s);
+          }
+          if (duplicates) warnings += "ground truth: " + std::to_string(duplicates) + " duplicate time(s) ignored\n";
+        }
+        std::map<std::pair<int, int>, std::string> rows;  // (k, robot) → cells, in k order
+        for (const auto& rc : run.robots) {
+          const auto it = samples.find(rc.id);
+          long missing = 0;
+          for (int k = 0; k <= K; ++k) {
+            const double t = run.t0 + k * run.dt;
+            const auto& v = it == samples.end() ? std::vector<TruthSample>{} : it->second;
+            auto hi = std::lower_bound(v.begin(), v.end(), t, [](const TruthSample& s, double x) { return s.t < x; });
+            std::optional<SE3> T;
+            if (hi != v.end() && std::abs(hi->t - t) <= 1e-9) T = hi->T;
+            else if (hi != v.end() && hi != v.begin()) {
+              const auto lo = hi - 1;
+              if (hi->t - lo->t <= run.dt + 2 * tol) T = Interpolate(lo->T, hi->T, (t - lo->t) / (hi->t - lo->t));
+            }
+            if (!T) { ++missing; continue; }
+            rows[{k, rc.id}] = std::to_string(k) + "," + std::to_string(rc.id) + "," + FormatPoseCells(*T) + "\n";
+          }
+          if (missing) warnings += "ground truth: robot " + std::to_string(rc.id) + " has no truth at " +
+                                   std::to_string(missing) + " of " + std::to_string(steps) + " steps (gaps)\n";
+        }
+        std::string csv = "k,robot,x,y,z,qw,qx,qy,qz\n";
+        for (const auto& [key, row] : rows) csv += row;
+        WriteFileAtomic(dir / "truth.csv", csv);
+      }
+      WriteFileAtomic(dir / "warnings.txt", warnings);
+      MarkDone(dir, fp.Hex());
+    }
+    std::ifstream w(dir / "warnings.txt");
+    for (std::string line; std::getline(w, line);) if (!line.empty()) rep.warnings.push_back(line);
+    upstream.Add(read_fp(dir));
+    stage_done("ground truth (" + run.truth_source + ")", cached, timer);
+  }
+
+  // 4. Assemble the measurement set (and 5. its projections), unless nothing upstream changed.
+  if (!run.relative.empty()) upstream.File(run.Path(run.relative));
+  MeasurementSet set;
+  rep.measurements = req.out / "measurements" / "pose";
+  const fs::path mdir = req.out / "measurements";
+  const bool measurements_cached = UpToDate(mdir, upstream.Hex(), req.force) && fs::exists(rep.measurements / "truth.csv");
+  if (measurements_cached) {
+    Timer timer;
+    set = ReadMeasurementSet(rep.measurements);
+    rep.inter_robot_rows = static_cast<long>(set.inter_robot.size());
+    rep.truth_rows = set.truth ? static_cast<long>(set.truth->size()) : 0;
+    std::ifstream w(mdir / "warnings.txt");
+    for (std::string line; std::getline(w, line);) if (!line.empty()) rep.warnings.push_back(line);
+    stage_done("measurement set and projections", true, timer);
+  } else {
+    Timer timer;
+    const size_t warnings_before = rep.warnings.size();
+    // Inter-time.
+    {
+      CsvReader r(stages / "odometry" / "inter_time.csv", {"k", "robot", "x", "y", "z", "qw", "qx", "qy", "qz"});
+      while (r.Next()) set.inter_time.push_back({r.Int(0), r.Int(1), ReadPose(r, 2), r.line()});
+    }
+    // Inter-robot: every camera, then the precomputed file.
+    for (const auto& rc : run.robots) {
+      if (rc.images.empty()) continue;
+      CsvReader r(stages / ("detect_" + std::to_string(rc.id)) / "inter_robot.csv",
+                  {"k", "observer", "target", "type", "x", "y", "z", "qw", "qx", "qy", "qz", "d"});
+      while (r.Next()) {
+        const int k = r.Int(0);
+        if (k > K) continue;
+        set.inter_robot.push_back({k, r.Int(1), r.Int(2), PoseMeasurement{ReadPose(r, 4)}, r.line()});
+      }
+    }
+    long unassociated = 0, unknown_robot = 0;
+    std::set<int> ids;
+    for (const auto& rc : run.robots) ids.insert(rc.id);
+    if (!run.relative.empty()) {
+      const fs::path file = run.Path(run.relative);
+      CsvReader r(file, {"t", "observer", "target", "type", "x", "y", "z", "qw", "qx", "qy", "qz", "d"});
+      while (r.Next()) {
+        const double t = r.Double(0);
+        const long k = std::lround((t - run.t0) / run.dt);
+        if (k < 0 || k > K || std::abs(t - run.t0 - static_cast<double>(k) * run.dt) > tol) { ++unassociated; continue; }
+        const int i = r.Int(1), j = r.Int(2);
+        if (!ids.count(i) || !ids.count(j)) { ++unknown_robot; continue; }
+        if (i == j) throw InputError(file, r.line(), "observer and target are the same robot");
+        const auto type = ParseMeasurementType(r.Str(3));
+        if (!type) throw InputError(file, r.line(), "unknown type '" + std::string(r.Str(3)) + "'");
+        Measurement z;
+        switch (*type) {
+          case MeasurementType::kPose: z = PoseMeasurement{ReadPose(r, 4)}; break;
+          case MeasurementType::kOrientation:
+            z = OrientationMeasurement{SO3::FromQuaternion(r.Double(7), r.Double(8), r.Double(9), r.Double(10))};
+            break;
+          case MeasurementType::kPosition: z = PositionMeasurement{Vec3(r.Double(4), r.Double(5), r.Double(6))}; break;
+          case MeasurementType::kBearing:
+            z = BearingMeasurement{Vec3(r.Double(4), r.Double(5), r.Double(6)).normalized()};
+            break;
+          case MeasurementType::kDistance: z = DistanceMeasurement{r.Double(11)}; break;
+        }
+        set.inter_robot.push_back({static_cast<int>(k), i, j, z, r.line()});
+      }
+      if (unassociated)
+        rep.warnings.push_back(run.relative + ": " + std::to_string(unassociated) + " measurement(s) more than " +
+                               FormatDouble(tol) + " s from a step, or outside the run (dropped, counted)");
+      if (unknown_robot)
+        rep.warnings.push_back(run.relative + ": " + std::to_string(unknown_robot) + " measurement(s) of robots not in run.yaml");
+    }
+    std::stable_sort(set.inter_robot.begin(), set.inter_robot.end(),
+                     [](const InterRobotRow& a, const InterRobotRow& b) { return a.k < b.k; });
+    // Truth and the initial poses (Assumption 1: known at k = 0, from ground truth).
+    PoseTable truth = ReadPoseTable(stages / "truth" / "truth.csv");
+    for (const auto& rc : run.robots) {
+      const auto it = truth.find(PoseId{rc.id, 0});
+      if (it == truth.end())
+        throw InputError(stages / "truth" / "truth.csv", 0,
+                         "robot " + std::to_string(rc.id) + " has no ground truth at step 0, so its initial pose "
+                         "(Assumption 1) is unknown");
+      set.initial[rc.id] = it->second;
+    }
+    rep.truth_rows = static_cast<long>(truth.size());
+    set.truth = truth;
+    for (const auto& rc : run.robots) {
+      bool seen = false;
+      for (const auto& row : set.inter_robot) seen |= row.observer == rc.id || row.target == rc.id;
+      if (!seen) rep.warnings.push_back("robot " + std::to_string(rc.id) + " is never seen and sees no one: no inter-robot measurements");
+    }
+    std::ostringstream meta;
+    meta << "# mrloc process: measurement set of recorded run " << run.name << "\nrobots: " << run.robots.size()
+         << "\nsteps: " << steps << "\ndt: " << FormatDouble(run.dt) << "\nt0: " << FormatDouble(run.t0)
+         << "\nsource: " << run.dir.string() << "\n";
+    set.meta_yaml = meta.str();
+    rep.inter_robot_rows = static_cast<long>(set.inter_robot.size());
+    fs::create_directories(mdir);
+    WriteMeasurementSetAtomic(rep.measurements, set);
+    for (const auto& v : req.variants)
+      if (v != "pose") RunProject({rep.measurements, v, mdir / v});
+    std::string w;
+    for (size_t i = warnings_before; i < rep.warnings.size(); ++i) w += rep.warnings[i] + "\n";
+    WriteFileAtomic(mdir / "warnings.txt", w);
+    MarkDone(mdir, upstream.Hex());
+    stage_done("measurement set and projections", false, timer);
+  }
+  {
+    std::ostringstream y;
+    y << "# mrloc process: the values in effect\nrun_dir: " << req.run_dir.string() << "\n" << RunConfigYaml(run)
+      << "process:\n  estimators: [";
+    for (size_t i = 0; i < req.estimators.size(); ++i) y << (i ? ", " : "") << req.estimators[i];
+    y << "]\n  variants: [";
+    for (size_t i = 0; i < req.variants.size(); ++i) y << (i ? ", " : "") << req.variants[i];
+    y << "]\n  steps: " << steps << "\n";
+    for (const auto& e : req.estimators) y << MakeEstimator(e, req.config).options_yaml;
+    WriteFileAtomic(req.out / "process.yaml", y.str());
+  }
+  if (!req.estimate) return rep;
+
+  // 6. Estimators: dr once (it ignores inter-robot measurements), the others on every variant.
+  struct Task {
+    std::string variant, estimator;
+    fs::path out;
+  };
+  std::vector<Task> tasks;
+  for (const auto& e : req.estimators)
+    for (const auto& v : req.variants) {
+      if (e == "dr" && v != req.variants.front()) continue;
+      tasks.push_back({e == "dr" ? std::string("-") : v, e, req.out / "estimates" / (e == "dr" ? "dr.csv" : v + "_" + e + ".csv")});
+    }
+  {
+    Timer timer;
+    const fs::path dir = req.out / "estimates";
+    fs::create_directories(dir);
+    Fingerprint fp;
+    fp.Add("estimates v1").Add(upstream.Hex());
+    for (const auto& t : tasks) fp.Add(t.variant + "/" + t.estimator);
+    if (req.config) fp.File(*req.config);
+    const bool cached = UpToDate(dir, fp.Hex(), req.force);
+    if (!cached) {
+      std::atomic<size_t> next{0};
+      std::exception_ptr error;
+      std::mutex mu;
+      auto work = [&] {
+        for (;;) {
+          const size_t i = next++;
+          if (i >= tasks.size()) return;
+          try {
+            const Task& t = tasks[i];
+            EstimateRequest er;
+            er.meas_dir = t.variant == "-" || t.variant == "pose" ? rep.measurements : req.out / "measurements" / t.variant;
+            er.estimator = t.estimator;
+            er.out = t.out;
+            er.config = req.config;
+            RunEstimate(er, CommandIo{nullptr, false});
+          } catch (...) {
+            std::lock_guard<std::mutex> lock(mu);
+            if (!error) error = std::current_exception();
+          }
+        }
+      };
+      std::vector<std::thread> threads;
+      const int jobs = std::min<int>(Jobs(req.jobs), static_cast<int>(tasks.size()));
+      for (int j = 1; j < jobs; ++j) threads.emplace_back(work);
+      work();
+      for (auto& th : threads) th.join();
+      if (error) std::rethrow_exception(error);
+      MarkDone(dir, fp.Hex());
+    }
+    stage_done("estimators (" + std::to_string(tasks.size()) + " runs)", cached, timer);
+  }
+
+  // 7. Evaluation, report and the paths plot.
+  {
+    Timer timer;
+    const PoseTable& truth = *set.truth;
+    std::string errors = "variant,estimator,k,robot,ex,ey,ez,e_pos,e_rot\n";
+    std::ostringstream md;
+    md << "| estimate | measurements |";
+    for (const auto& rc : run.robots) md << " robot " << rc.id << " final (m) | robot " << rc.id << " mean (m) |";
+    md << "\n| --- | --- |";
+    for (size_t i = 0; i < run.robots.size(); ++i) md << " ---: | ---: |";
+    md << "\n";
+    std::vector<PlotSeries> series;
+    {
+      PlotSeries s;
+      s.label = "true";
+      for (int k = 0; k <= K; ++k) {
+        const auto it = truth.find(PoseId{req.plot_robot, k});
+        if (it == truth.end()) continue;
+        s.x.push_back(it->second.translation().x());
+        s.y.push_back(it->second.translation().y());
+      }
+      series.push_back(s);
+    }
+    for (const auto& t : tasks) {
+      const PoseTable est = ReadPoseTable(t.out);
+      const auto errs = ComputeErrors(truth, est);
+      std::map<int, std::pair<double, int>> mean;
+      std::map<int, std::pair<int, double>> last;
+      for (const auto& e : errs) {
+        CsvLineWriter w(&errors);
+        w.Str(t.variant == "-" ? "none" : t.variant).Str(t.estimator).Int(e.id.k).Int(e.id.robot);
+        w.Double(e.e_t.x()).Double(e.e_t.y()).Double(e.e_t.z()).Double(e.e_t.norm()).Double(e.e_rot);
+        w.End();
+        mean[e.id.robot].first += e.e_t.norm();
+        mean[e.id.robot].second += 1;
+        if (!last.count(e.id.robot) || e.id.k >= last[e.id.robot].first) last[e.id.robot] = {e.id.k, e.e_t.norm()};
+      }
+      md << "| " << t.estimator << " | " << (t.variant == "-" ? "none" : t.variant) << " |";
+      for (const auto& rc : run.robots) {
+        char buf[64];
+        if (last.count(rc.id))
+          std::snprintf(buf, sizeof buf, " %.3f | %.3f |", last[rc.id].second, mean[rc.id].first / mean[rc.id].second);
+        else
+          std::snprintf(buf, sizeof buf, " – | – |");
+        md << buf;
+      }
+      md << "\n";
+      if (t.estimator == "dr" || t.estimator == "drpgo") {
+        PlotSeries s;
+        s.label = t.estimator == "dr" ? "dead reckoning" : "drpgo, " + t.variant;
+        for (int k = 0; k <= K; ++k) {
+          const auto it = est.find(PoseId{req.plot_robot, k});
+          if (it == est.end()) continue;
+          s.x.push_back(it->second.translation().x());
+          s.y.push_back(it->second.translation().y());
+        }
+        series.push_back(s);
+      }
+    }
+    WriteFileAtomic(req.out / "errors.csv", errors);
+    PlotOptions po;
+    po.title = "robot " + std::to_string(req.plot_robot) + " in the world frame: " + run.name;
+    po.x_label = "x (m)";
+    po.y_label = "y (m)";
+    WriteLinePlot(req.out / "paths.png", series, po);
+    rep.markdown = md.str();
+    std::ostringstream report;
+    report << "# mrloc process: " << run.name << "\n\n"
+           << "Run `" << req.run_dir.string() << "`: " << run.robots.size() << " robots, " << steps << " steps of "
+           << FormatDouble(run.dt) << " s, " << rep.inter_robot_rows << " inter-robot measurements, "
+           << rep.truth_rows << " ground-truth poses (" << run.truth_source << ").\n\n"
+           << "Position errors against ground truth (final step and mean over steps):\n\n"
+           << rep.markdown << "\n![paths of robot " << req.plot_robot << "](paths.png)\n\n";
+    report << "## Warnings (" << rep.warnings.size() << ")\n\n";
+    if (rep.warnings.empty()) report << "None.\n";
+    for (const auto& w : rep.warnings) report << "- " << w << "\n";
+    report << "\n## Stages\n\n";
+    for (const auto& s : rep.stages) report << "- " << s.name << (s.cached ? " (cached)" : "") << "\n";
+    report << "\nThe values in effect are in `process.yaml`; per-step errors in `errors.csv`.\n";
+    WriteFileAtomic(req.out / "report.md", report.str());
+    stage_done("evaluation and report", false, timer);
+  }
+  return rep;
+}
+
+}  // namespace mrloc

@@ -1,0 +1,211 @@
+// mrloc process end to end on a tiny rendered run with known truth (datasets/sim/recorded_run):
+// relative poses, inter-time poses, overhead truth and final errors within stated tolerances;
+// the cache; ground truth from a file; a run without images; bad and partial runs.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <regex>
+
+#include "common/test_util.h"
+#include "datasets/io/csv.h"
+#include "datasets/io/measurement_io.h"
+#include "datasets/sim/recorded_run.h"
+
+namespace mrloc {
+namespace {
+
+using test::Q;
+using test::ReadText;
+using test::RunMrloc;
+using test::TempDir;
+using test::WriteText;
+namespace fs = std::filesystem;
+
+RecordedRunOptions TinyRun() {
+  RecordedRunOptions o;
+  o.duration = 2;  // 11 steps
+  o.camera_width = 320;
+  o.camera_height = 240;
+  o.camera_f = 300;
+  o.overhead_width = 640;
+  o.overhead_height = 480;
+  o.overhead_f = 400;
+  o.overhead_height_m = 3.0;
+  o.drop_fraction = 0.2;
+  return o;
+}
+
+void Replace(const fs::path& file, const std::string& from, const std::string& to) {
+  std::string s = ReadText(file);
+  const auto pos = s.find(from);
+  ASSERT_NE(pos, std::string::npos) << from;
+  s.replace(pos, from.size(), to);
+  WriteText(file, s);
+}
+
+class ProcessTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir;
+    SimulateRecordedRun(TinyRun(), 42, run());
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static fs::path run() { return dir_->path() / "run"; }
+  // A fresh copy of the run to edit.
+  static fs::path Copy(const std::string& name) {
+    const fs::path d = dir_->path() / name;
+    fs::remove_all(d);
+    fs::copy(run(), d, fs::copy_options::recursive);
+    return d;
+  }
+  static TempDir* dir_;
+};
+TempDir* ProcessTest::dir_ = nullptr;
+
+TEST_F(ProcessTest, FullChainAgainstKnownTruth) {
+  const fs::path out = dir_->path() / "out";
+  const auto r = RunMrloc("process " + Q(run()) + " --out " + Q(out));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("| drpgo | bearing |"), std::string::npos) << r.out;
+  const PoseTable exact = ReadPoseTable(run() / "sim" / "truth.csv");
+  const MeasurementSet set = ReadMeasurementSet(out / "measurements" / "pose");
+  EXPECT_EQ(set.LastStep(), 10);
+  // Relative poses: within 3 % of the distance and 3° (320×240 camera, 1.5 m, σ = 2).
+  ASSERT_GE(set.inter_robot.size(), 10u);
+  for (const auto& row : set.inter_robot) {
+    const SE3 truth = exact.at({row.observer, row.k}).Inverse() * exact.at({row.target, row.k});
+    const SE3& z = std::get<PoseMeasurement>(row.z).T_ij;
+    EXPECT_LT((z.translation() - truth.translation()).norm(), 0.03 * truth.translation().norm()) << row.k;
+    EXPECT_LT((z.rotation().Inverse() * truth.rotation()).Angle(), 3 * M_PI / 180) << row.k;
+  }
+  // Inter-time poses from the encoders: within 5 mm and 0.03 rad per 0.2 s step. A tick is
+  // 1.2 mm, so quantisation alone moves the heading by up to ±0.006 rad, and slip adds
+  // σ ≈ 0.007 rad; ±1 % wheel radius adds 0.4 mm.
+  for (const auto& row : set.inter_time) {
+    const SE3 truth = exact.at({row.robot, row.k - 1}).Inverse() * exact.at({row.robot, row.k});
+    EXPECT_LT((row.T_prev_curr.translation() - truth.translation()).norm(), 0.005) << row.k;
+    EXPECT_LT((row.T_prev_curr.rotation().Inverse() * truth.rotation()).Angle(), 0.03) << row.k;
+  }
+  // Overhead ground truth: within 1 cm of the exact poses at every step.
+  ASSERT_TRUE(set.truth.has_value());
+  EXPECT_EQ(set.truth->size(), 22u);
+  for (const auto& [id, T] : *set.truth) EXPECT_LT((T.translation() - exact.at(id).translation()).norm(), 0.01);
+  // Final errors of every estimate below 10 cm (the run is 0.4 m long).
+  CsvReader e(out / "errors.csv", {"variant", "estimator", "k", "robot", "ex", "ey", "ez", "e_pos", "e_rot"});
+  int n = 0;
+  while (e.Next()) {
+    if (e.Int(2) == 10) {
+      EXPECT_LT(e.Double(7), 0.1) << e.Str(0) << " " << e.Str(1);
+    }
+    ++n;
+  }
+  EXPECT_EQ(n, 11 * 22);  // dr + 5 variants × (drpgo, rpgo), 11 steps × 2 robots
+  EXPECT_TRUE(fs::exists(out / "paths.png"));
+  EXPECT_NE(ReadText(out / "report.md").find("## Warnings (0)"), std::string::npos);
+  EXPECT_NE(ReadText(out / "process.yaml").find("drpgo:"), std::string::npos);
+  // Again: every stage from the cache.
+  const auto again = RunMrloc("process " + Q(run()) + " --out " + Q(out));
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  for (const char* stage : {"odometry (cached)", "detect robot 1 (cached)", "ground truth (overhead) (cached)",
+                            "measurement set and projections (cached)", "(cached)\nmrloc process: evaluation"})
+    EXPECT_NE(again.err.find(stage), std::string::npos) << stage << "\n" << again.err;
+  EXPECT_EQ(again.out, r.out);
+}
+
+TEST_F(ProcessTest, TruthFromFileAndRunWithoutImages) {
+  // Ground truth from a motion-capture-like file (t,robot,x,y,heading) instead of overhead images.
+  const fs::path d = Copy("gtfile");
+  const PoseTable exact = ReadPoseTable(d / "sim" / "truth.csv");
+  std::string gt = "t,robot,x,y,heading\n";
+  for (const auto& [id, T] : exact) {
+    const Mat3 R = T.rotation().matrix();
+    // Samples halfway between steps too: interpolation.
+    gt += FormatDouble(0.2 * id.k) + "," + std::to_string(id.robot) + "," + FormatDouble(T.translation().x()) + "," +
+          FormatDouble(T.translation().y()) + "," + FormatDouble(std::atan2(R(1, 0), R(0, 0))) + "\n";
+  }
+  WriteText(d / "mocap.csv", gt);
+  Replace(d / "run.yaml", "  source: overhead\n", "  source: file\n  file: mocap.csv\n");
+  Replace(d / "run.yaml", "  camera: calib/overhead_cam.yaml\n  pose: calib/overhead.yaml\n  images: overhead/images.csv\n", "");
+  const auto r = RunMrloc("process " + Q(d) + " --out " + Q(d / "out") + " --estimators dr,drpgo");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const MeasurementSet set = ReadMeasurementSet(d / "out" / "measurements" / "pose");
+  for (const auto& [id, T] : *set.truth) EXPECT_LT((T.translation() - exact.at(id).translation()).norm(), 1e-9);
+
+  // No images at all: the relative measurements shipped precomputed (t, ...), as range/bearing
+  // datasets do.
+  const fs::path n = Copy("noimages");
+  std::string rel = "t,observer,target,type,x,y,z,qw,qx,qy,qz,d\n";
+  for (const auto& row : set.inter_robot) {
+    const SE3 T = exact.at({row.observer, row.k}).Inverse() * exact.at({row.target, row.k});
+    rel += FormatDouble(0.2 * row.k + 0.003) + "," + std::to_string(row.observer) + "," + std::to_string(row.target) +
+           ",distance,,,,,,,," + FormatDouble(T.translation().norm()) + "\n";
+  }
+  rel += "0.1,1,2,distance,,,,,,,,1.5\n";  // between steps: counted, not used
+  WriteText(n / "relative.csv", rel);
+  std::string y = ReadText(n / "run.yaml");
+  y = std::regex_replace(y, std::regex("    camera: calib/onboard_cam.yaml\n    images: robots/[0-9]/images.csv\n"), "");
+  y = std::regex_replace(y, std::regex("  targets: calib/targets.yaml\n"), "  targets: calib/targets.yaml\n  relative: relative.csv\n");
+  WriteText(n / "run.yaml", y);
+  const auto r2 = RunMrloc("process " + Q(n) + " --out " + Q(n / "out") + " --estimators dr,drpgo --variants distance");
+  ASSERT_EQ(r2.exit_code, 0) << r2.err;
+  EXPECT_NE(r2.err.find("1 measurement(s) more than 0.05 s from a step"), std::string::npos) << r2.err;
+  const MeasurementSet s2 = ReadMeasurementSet(n / "out" / "measurements" / "pose");
+  EXPECT_EQ(s2.inter_robot.size(), set.inter_robot.size());
+  EXPECT_EQ(TypeOf(s2.inter_robot[0].z), MeasurementType::kDistance);
+}
+
+TEST_F(ProcessTest, BadAndPartialRuns) {
+  // A missing stream.
+  fs::path d = Copy("missing");
+  fs::remove(d / "robots" / "2" / "odometry.csv");
+  auto r = RunMrloc("process " + Q(d) + " --out " + Q(d / "out"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("robot 2 odometry"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("not found"), std::string::npos) << r.err;
+  // Timestamps going backwards.
+  d = Copy("backwards");
+  {
+    std::string s = ReadText(d / "robots" / "1" / "odometry.csv");
+    std::vector<std::string> lines;
+    std::istringstream in(s);
+    for (std::string l; std::getline(in, l);) lines.push_back(l);
+    std::swap(lines[10], lines[11]);
+    std::string o;
+    for (const auto& l : lines) o += l + "\n";
+    WriteText(d / "robots" / "1" / "odometry.csv", o);
+  }
+  r = RunMrloc("process " + Q(d) + " --out " + Q(d / "out"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("odometry.csv:12: time"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  // A gap of seconds in the odometry, a corrupt image, and a robot that is never seen.
+  d = Copy("partial");
+  {
+    std::string s = ReadText(d / "robots" / "1" / "odometry.csv"), o;
+    std::istringstream in(s);
+    for (std::string l; std::getline(in, l);) {
+      const double t = l[0] == 't' ? -1 : std::stod(l.substr(0, l.find(',')));
+      if (t < 0.45 || t > 1.55) o += l + "\n";
+    }
+    WriteText(d / "robots" / "1" / "odometry.csv", o);
+  }
+  WriteText(d / "robots" / "2" / "images" / "00000.png", "not an image");
+  WriteText(d / "robots" / "1" / "images.csv", "t,file\n");
+  WriteText(d / "robots" / "2" / "images.csv", "t,file\n0,images/00000.png\n");
+  r = RunMrloc("process " + Q(d) + " --out " + Q(d / "out") + " --estimators dr");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("robot 1: odometry gap of"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("00000.png: not a readable"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("robot 1 is never seen"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("robot 2 is never seen"), std::string::npos) << r.err;
+  EXPECT_NE(ReadText(d / "out" / "report.md").find("## Warnings (4)"), std::string::npos) << ReadText(d / "out" / "report.md");
+  // A bad run.yaml key, with its line.
+  d = Copy("badkey");
+  Replace(d / "run.yaml", "  dt: 0.2", "  dt: 0.2\n  polling: 5");
+  r = RunMrloc("process " + Q(d) + " --out " + Q(d / "out"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("run.yaml:4: unknown key 'polling'"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace mrloc
