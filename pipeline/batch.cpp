@@ -15,7 +15,9 @@
 #include "estimate/common/error.h"
 #include "estimate/graph/project.h"
 #include "evaluate/bootstrap.h"
+#include "evaluate/plot.h"
 #include "pipeline/config.h"
+#include "pipeline/process.h"
 #include "pipeline/progress.h"
 
 namespace mrloc {
@@ -44,8 +46,125 @@ std::string Cell(double v) { return std::isfinite(v) ? FormatDouble(v) : ""; }
 
 }  // namespace
 
-BatchReport RunBatch(const BatchRequest& request, const CommandIo& io) {
-  if (request.trials.empty()) throw UsageError("batch: no trials given");
+// Aggregates OUT/runs into summary.csv, summary.md, summary.tex and bias/std plots.
+std::string AggregateBatch(const BatchRequest& request) {
+  // Aggregate: one (variant, estimator) group at a time, trials in order.
+  std::string summary =
+      "variant,estimator,k,robot,n,bias,bias_lo,bias_hi,std,std_lo,std_hi,rms,rms_lo,rms_hi\n";
+  std::string md;
+  int last_step = 0;
+  std::vector<std::pair<std::string, std::vector<BootstrapStatistics::Row>>> groups;
+  for (const auto& v : request.variants) {
+    for (const auto& e : request.estimators) {
+      BootstrapStatistics stats(request.bootstrap, request.seed);
+      for (std::size_t t = 0; t < request.trials.size(); ++t) {
+        const fs::path p = RunPath(request, {t, v, e});
+        std::error_code ec;
+        if (!fs::exists(p, ec)) continue;  // failed: reported above
+        const std::vector<PoseError> errors =
+            ComputeErrors(ReadPoseTable(request.trials[t] / "truth.csv"), ReadPoseTable(p));
+        stats.AddTrial(t, errors);
+      }
+      const auto rows = stats.Rows();
+      CsvLineWriter w(&summary);
+      for (const auto& r : rows) {
+        const auto& q = r.point;
+        last_step = std::max(last_step, q.id.k);
+        w.Str(v).Str(e).Int(q.id.k).Int(q.id.robot).Int(q.n);
+        w.Str(Cell(q.bias)).Str(Cell(r.bias_lo)).Str(Cell(r.bias_hi));
+        w.Str(Cell(q.std)).Str(Cell(r.std_lo)).Str(Cell(r.std_hi));
+        w.Str(Cell(q.rms)).Str(Cell(r.rms_lo)).Str(Cell(r.rms_hi)).End();
+      }
+      groups.emplace_back(v + "/" + e, rows);
+    }
+  }
+  WriteFileAtomic(request.out / "summary.csv", summary);
+
+  const std::vector<int> steps = request.table_steps.empty() ? DefaultTableSteps(last_step) : request.table_steps;
+  const std::set<int> wanted(steps.begin(), steps.end());
+  md = "Robot " + std::to_string(request.table_robot) + ", position error over " +
+       std::to_string(static_cast<int>(request.trials.size())) + " trials: bias ‖E[e]‖, std √tr Cov(e), RMS, each with its 95% " +
+       "bootstrap interval (Knuth & Barooah 2013, Sec. 6).\n\n"
+       "| variant/estimator | k | n | bias [m] | std [m] | RMS [m] |\n|---|---:|---:|---:|---:|---:|\n";
+  char buf[320];
+  for (const auto& [name, rows] : groups) {
+    for (const auto& r : rows) {
+      if (r.point.id.robot != request.table_robot || !wanted.count(r.point.id.k)) continue;
+      std::snprintf(buf, sizeof buf, "| %s | %d | %ld | %.4g [%.4g, %.4g] | %.4g [%.4g, %.4g] | %.4g [%.4g, %.4g] |\n",
+                    name.c_str(), r.point.id.k, r.point.n, r.point.bias, r.bias_lo, r.bias_hi, r.point.std,
+                    r.std_lo, r.std_hi, r.point.rms, r.rms_lo, r.rms_hi);
+      md += buf;
+    }
+  }
+  WriteFileAtomic(request.out / "summary.md", md);
+
+
+  // LaTeX: the same rows as summary.md.
+  std::string tex = "% mrloc batch: robot " + std::to_string(request.table_robot) +
+                    " position error, 95% bootstrap intervals in brackets\n"
+                    "\\begin{tabular}{llrrrr}\n\\hline\nmeasurements & estimator & $k$ & $n$ & bias [m] & std [m] \\\\\n\\hline\n";
+  for (const auto& [name, rows] : groups) {
+    const auto slash = name.find('/');
+    for (const auto& r : rows) {
+      if (r.point.id.robot != request.table_robot || !wanted.count(r.point.id.k)) continue;
+      std::snprintf(buf, sizeof buf, "%s & %s & %d & %ld & %.3f [%.3f, %.3f] & %.3f [%.3f, %.3f] \\\\\n",
+                    name.substr(0, slash).c_str(), name.substr(slash + 1).c_str(), r.point.id.k, r.point.n,
+                    r.point.bias, r.bias_lo, r.bias_hi, r.point.std, r.std_lo, r.std_hi);
+      tex += buf;
+    }
+  }
+  tex += "\\hline\n\\end{tabular}\n";
+  WriteFileAtomic(request.out / "summary.tex", tex);
+  // Fig. 14 style: bias and std of the robot's position error against time, one line per group.
+  for (const std::string metric : {"bias", "std"}) {
+    std::vector<PlotSeries> series;
+    for (const auto& [name, rows] : groups) {
+      PlotSeries ps;
+      ps.label = name;
+      for (const auto& r : rows) {
+        if (r.point.id.robot != request.table_robot) continue;
+        ps.x.push_back(r.point.id.k);
+        ps.y.push_back(metric == "bias" ? r.point.bias : r.point.std);
+      }
+      series.push_back(ps);
+    }
+    PlotOptions po;
+    po.title = metric + " of robot " + std::to_string(request.table_robot) + "'s position error, " +
+               std::to_string(request.trials.size()) + " trials";
+    po.y_label = metric + " (m)";
+    WriteLinePlot(request.out / (metric + ".png"), series, po);
+  }
+  return md;
+}
+
+BatchReport RunBatch(const BatchRequest& original, const CommandIo& io) {
+  if (original.trials.empty()) throw UsageError("batch: no trials given");
+  BatchRequest request = original;
+  // Recorded run directories (run.yaml) are processed into measurement sets first (cached), at
+  // OUT/sets/NAME; their default variants are the pose rows and the four projections.
+  bool any_run = false;
+  for (fs::path& t : request.trials) {
+    std::error_code ec;
+    if (!fs::exists(t / "run.yaml", ec)) continue;
+    any_run = true;
+    ProcessRequest pr;
+    pr.run_dir = t;
+    pr.out = request.out / "processed" / t.filename();
+    pr.estimate = false;
+    pr.jobs = request.jobs;
+    if (io.log) *io.log << "batch: processing run " << t.string() << "\n";
+    const ProcessReport rep = RunProcess(pr, CommandIo{nullptr, false});
+    for (const auto& w : rep.warnings)
+      if (io.log) *io.log << "batch: " << t.filename().string() << ": warning: " << w << "\n";
+    const fs::path set = request.out / "sets" / t.filename();
+    fs::create_directories(set);
+    fs::copy(rep.measurements, set, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+    t = set;
+  }
+  if (request.variants.empty()) {
+    if (any_run) request.variants = {"pose", "orientation", "position", "bearing", "distance"};
+    else request.variants = {"as-is"};
+  }
   if (request.estimators.empty()) throw UsageError("batch: no estimators given");
   for (const std::string& v : request.variants) {
     if (v != "as-is" && !ParseMeasurementType(v)) {
@@ -113,57 +232,12 @@ BatchReport RunBatch(const BatchRequest& request, const CommandIo& io) {
   progress.Finish();
   report.runs = static_cast<long>(todo.size() - report.failures.size());
 
-  // Aggregate: one (variant, estimator) group at a time, trials in order.
-  std::string summary =
-      "variant,estimator,k,robot,n,bias,bias_lo,bias_hi,std,std_lo,std_hi,rms,rms_lo,rms_hi\n";
-  std::string md;
-  int last_step = 0;
-  std::vector<std::pair<std::string, std::vector<BootstrapStatistics::Row>>> groups;
-  for (const auto& v : request.variants) {
-    for (const auto& e : request.estimators) {
-      BootstrapStatistics stats(request.bootstrap, request.seed);
-      for (std::size_t t = 0; t < request.trials.size(); ++t) {
-        const fs::path p = RunPath(request, {t, v, e});
-        std::error_code ec;
-        if (!fs::exists(p, ec)) continue;  // failed: reported above
-        const std::vector<PoseError> errors =
-            ComputeErrors(ReadPoseTable(request.trials[t] / "truth.csv"), ReadPoseTable(p));
-        stats.AddTrial(t, errors);
-      }
-      const auto rows = stats.Rows();
-      CsvLineWriter w(&summary);
-      for (const auto& r : rows) {
-        const auto& q = r.point;
-        last_step = std::max(last_step, q.id.k);
-        w.Str(v).Str(e).Int(q.id.k).Int(q.id.robot).Int(q.n);
-        w.Str(Cell(q.bias)).Str(Cell(r.bias_lo)).Str(Cell(r.bias_hi));
-        w.Str(Cell(q.std)).Str(Cell(r.std_lo)).Str(Cell(r.std_hi));
-        w.Str(Cell(q.rms)).Str(Cell(r.rms_lo)).Str(Cell(r.rms_hi)).End();
-      }
-      groups.emplace_back(v + "/" + e, rows);
-    }
+  {
+    std::string t = "trial,path\n";
+    for (const auto& p : request.trials) t += p.filename().string() + "," + fs::absolute(p).string() + "\n";
+    WriteFileAtomic(request.out / "trials.csv", t);
   }
-  WriteFileAtomic(request.out / "summary.csv", summary);
-
-  const std::vector<int> steps = request.table_steps.empty() ? DefaultTableSteps(last_step) : request.table_steps;
-  const std::set<int> wanted(steps.begin(), steps.end());
-  md = "Robot " + std::to_string(request.table_robot) + ", position error over " +
-       std::to_string(report.trials) + " trials: bias ‖E[e]‖, std √tr Cov(e), RMS, each with its 95% " +
-       "bootstrap interval (Knuth & Barooah 2013, Sec. 6).\n\n"
-       "| variant/estimator | k | n | bias [m] | std [m] | RMS [m] |\n|---|---:|---:|---:|---:|---:|\n";
-  char buf[320];
-  for (const auto& [name, rows] : groups) {
-    for (const auto& r : rows) {
-      if (r.point.id.robot != request.table_robot || !wanted.count(r.point.id.k)) continue;
-      std::snprintf(buf, sizeof buf, "| %s | %d | %ld | %.4g [%.4g, %.4g] | %.4g [%.4g, %.4g] | %.4g [%.4g, %.4g] |\n",
-                    name.c_str(), r.point.id.k, r.point.n, r.point.bias, r.bias_lo, r.bias_hi, r.point.std,
-                    r.std_lo, r.std_hi, r.point.rms, r.rms_lo, r.rms_hi);
-      md += buf;
-    }
-  }
-  report.markdown = md;
-  WriteFileAtomic(request.out / "summary.md", md);
-
+  report.markdown = AggregateBatch(request);
   std::string failures = "trial_variant_estimator_error\n";
   for (const auto& f : report.failures) failures += f + "\n";
   WriteFileAtomic(request.out / "failures.csv", failures);
@@ -182,6 +256,41 @@ BatchReport RunBatch(const BatchRequest& request, const CommandIo& io) {
     << "runs_failed: " << report.failures.size() << "\n";
   WriteFileAtomic(request.out / "batch.yaml", y.str());
   return report;
+}
+
+std::string RunTables(const TablesRequest& t) {
+  BatchRequest r;
+  r.out = t.dir;
+  r.bootstrap = t.bootstrap;
+  r.seed = t.seed;
+  r.table_steps = t.table_steps;
+  r.table_robot = t.table_robot;
+  const fs::path list = t.dir / "trials.csv";
+  std::error_code ec;
+  if (!fs::exists(list, ec)) throw InputError(list, 0, "not a batch directory (no trials.csv): run mrloc batch first");
+  CsvReader reader(list, {"trial", "path"});
+  while (reader.Next()) r.trials.emplace_back(std::string(reader.Str(1)));
+  if (r.trials.empty()) throw InputError(list, 0, "no trials");
+  // Variants and estimators: whatever the runs hold, in the usual order.
+  const std::vector<std::string> order{"as-is", "pose", "orientation", "position", "bearing", "distance"};
+  std::set<std::string> variants, estimators;
+  for (const auto& trial : r.trials) {
+    const fs::path d = t.dir / "runs" / trial.filename();
+    if (!fs::is_directory(d, ec)) continue;
+    for (const auto& v : fs::directory_iterator(d)) {
+      if (!v.is_directory()) continue;
+      variants.insert(v.path().filename().string());
+      for (const auto& e : fs::directory_iterator(v.path()))
+        if (e.path().extension() == ".csv") estimators.insert(e.path().stem().string());
+    }
+  }
+  if (variants.empty()) throw InputError(t.dir / "runs", 0, "no per-trial results");
+  r.variants.clear();
+  r.estimators.clear();
+  for (const auto& v : order) if (variants.count(v)) r.variants.push_back(v);
+  if (estimators.count("dr")) r.estimators.push_back("dr");
+  for (const auto& e : estimators) if (e != "dr") r.estimators.push_back(e);
+  return AggregateBatch(r);
 }
 
 }  // namespace mrloc

@@ -19,10 +19,14 @@
 namespace mrloc {
 
 struct BatchRequest {
-  std::vector<std::filesystem::path> trials;  // measurement sets, each with truth.csv
+  // measurement sets, each with truth.csv, or recorded run directories (run.yaml), which are
+  // processed first (mrloc process, cached) into OUT/sets/NAME
+  std::vector<std::filesystem::path> trials;
   std::filesystem::path out;
   std::vector<std::string> estimators{"dr", "drpgo"};
-  std::vector<std::string> variants{"as-is"};  // as-is | pose | orientation | position | bearing | distance
+  // as-is | pose | orientation | position | bearing | distance; empty = as-is for measurement
+  // sets, and pose plus the four projections when the trials are recorded runs
+  std::vector<std::string> variants;
   std::optional<std::filesystem::path> config; // estimator options
   int jobs = 0;                                // worker threads; 0 = every core
   int bootstrap = 200;                         // bootstrap replicates for the intervals (0: none)
@@ -40,5 +44,16 @@ struct BatchReport {
 };
 
 BatchReport RunBatch(const BatchRequest& request, const CommandIo& io);
+
+// mrloc tables DIR: regenerates summary.csv/md/tex and bias.png/std.png of a batch directory from
+// its per-trial results (DIR/trials.csv, DIR/runs/...), e.g. with other steps or another robot.
+struct TablesRequest {
+  std::filesystem::path dir;
+  int bootstrap = 200;
+  std::uint64_t seed = 1;
+  std::vector<int> table_steps;
+  int table_robot = 1;
+};
+std::string RunTables(const TablesRequest& request);
 
 }  // namespace mrloc

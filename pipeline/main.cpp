@@ -84,11 +84,12 @@ int Main(int argc, char** argv) {
   auto* c_batch = app.add_subcommand(
       "batch", "Run estimators on many trials (in parallel, resumable), then aggregate per-step "
                "bias, std and RMS across trials with 95% bootstrap intervals (summary.csv, summary.md).");
-  c_batch->add_option("TRIAL_DIR", batch.trials, "measurement sets, each with truth.csv")->required();
+  c_batch->add_option("TRIAL_DIR", batch.trials, "measurement sets with truth.csv, or recorded run directories (run.yaml)")->required();
   c_batch->add_option("--out", batch.out, "output directory")->required();
   c_batch->add_option("--estimators", batch.estimators, "estimators to run (default dr,drpgo)")->delimiter(',');
   c_batch->add_option("--variants", batch.variants,
-                      "as-is (default), or pose/orientation/position/bearing/distance projections")
+                      "as-is (default for measurement sets), or pose/orientation/position/bearing/distance "
+                      "(default for recorded runs: all five)")
       ->delimiter(',');
   c_batch->add_option("--config", batch_config, "YAML file with estimator sections");
   c_batch->add_option("--jobs", batch.jobs, "worker threads (default: every core)")->check(CLI::NonNegativeNumber);
@@ -170,6 +171,17 @@ int Main(int argc, char** argv) {
   c_process->add_flag("--force", proc.force, "rerun every stage, ignoring the cache");
   c_process->add_option("--robot", proc.plot_robot, "robot drawn in paths.png (default 1)")->check(CLI::PositiveNumber);
 
+  TablesRequest tables;
+  auto* c_tables = app.add_subcommand(
+      "tables", "Regenerate a batch directory's tables (summary.csv, .md, .tex) and bias/std plots from its "
+                "per-trial results, e.g. for another robot or other steps.");
+  c_tables->add_option("DIR", tables.dir, "a mrloc batch output directory")->required();
+  c_tables->add_option("--robot", tables.table_robot, "robot of the tables and plots (default 1)")->check(CLI::PositiveNumber);
+  c_tables->add_option("--steps", tables.table_steps, "steps of the Markdown/LaTeX tables (default 0, K/4, ..., K)")
+      ->delimiter(',');
+  c_tables->add_option("--bootstrap", tables.bootstrap, "bootstrap replicates of the 95% intervals (default 200)")
+      ->check(CLI::NonNegativeNumber);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -204,6 +216,9 @@ int Main(int argc, char** argv) {
     const ReproduceReport r = RunReproduce(repro, io);
     std::cout << r.markdown;
     info << "mrloc reproduce: " << r.config.string() << " -> " << r.out.string() << "\n";
+  } else if (c_tables->parsed()) {
+    std::cout << RunTables(tables);
+    info << "mrloc tables: " << tables.dir.string() << "/summary.{csv,md,tex}, bias.png, std.png\n";
   } else if (c_process->parsed()) {
     if (!proc_config.empty()) proc.config = proc_config;
     const ProcessReport r = RunProcess(proc, io);

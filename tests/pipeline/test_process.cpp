@@ -209,3 +209,41 @@ TEST_F(ProcessTest, BadAndPartialRuns) {
 
 }  // namespace
 }  // namespace mrloc
+
+namespace mrloc {
+namespace {
+
+// mrloc batch over recorded run directories (processed first), then mrloc tables.
+TEST_F(ProcessTest, BatchOverRunsAndTables) {
+  const fs::path a = Copy("trial_a");
+  const fs::path b = dir_->path() / "trial_b";
+  SimulateRecordedRun(TinyRun(), 43, b);
+  const fs::path out = dir_->path() / "batch";
+  const auto r = RunMrloc("batch " + Q(a) + " " + Q(b) + " --out " + Q(out) + " --estimators dr,drpgo --bootstrap 50");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // The five measurement types, each with dr and drpgo.
+  for (const char* v : {"pose", "orientation", "position", "bearing", "distance"})
+    for (const char* e : {"dr", "drpgo"}) EXPECT_TRUE(fs::exists(out / "runs" / "trial_a" / v / (std::string(e) + ".csv"))) << v << e;
+  EXPECT_TRUE(fs::exists(out / "sets" / "trial_b" / "truth.csv"));
+  EXPECT_NE(r.out.find("| distance/drpgo | 10 | 2 |"), std::string::npos) << r.out;
+  for (const char* f : {"summary.csv", "summary.md", "summary.tex", "bias.png", "std.png", "trials.csv"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  EXPECT_NE(ReadText(out / "summary.tex").find("\\begin{tabular}"), std::string::npos);
+  // Tables again, for robot 2 at other steps, from the per-trial files alone.
+  const std::string before = ReadText(out / "summary.csv");
+  const auto t = RunMrloc("tables " + Q(out) + " --robot 2 --steps 0,5,10 --bootstrap 50");
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_NE(t.out.find("Robot 2"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("| pose/drpgo | 5 | 2 |"), std::string::npos) << t.out;
+  EXPECT_TRUE(ReadText(out / "summary.csv") == before);  // the same numbers: the same bootstrap seed
+  // A second batch finds everything done.
+  const auto again = RunMrloc("batch " + Q(a) + " " + Q(b) + " --out " + Q(out) + " --estimators dr,drpgo --bootstrap 50");
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_NE(again.err.find("0 runs done, 20 already done"), std::string::npos) << again.err;
+  const auto bad = RunMrloc("tables " + Q(dir_->path()));
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("not a batch directory"), std::string::npos) << bad.err;
+}
+
+}  // namespace
+}  // namespace mrloc
