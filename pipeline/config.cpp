@@ -122,6 +122,7 @@ void Visit(RunRobotConfig& o, V& v) {
   v("max_gap", o.wheel.max_gap);
   v("gyro", o.gyro);
   v("gyro_sigma", o.gyro_sigma);
+  v("visual_odometry", o.visual_odometry);
 }
 
 template <typename V>
@@ -461,6 +462,7 @@ RunConfig LoadRunConfig(const fs::path& run_dir) {
     need(who + " camera", rc.camera);
     need(who + " images", rc.images);
     need(who + " gyro", rc.gyro);
+    need(who + " visual_odometry", rc.visual_odometry);
     any_images |= !rc.images.empty();
   }
   if (run.truth_source == "overhead") {

@@ -151,12 +151,14 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
     for (const auto& r : run.robots) {
       fp.File(run.Path(r.odometry));
       if (!r.gyro.empty()) fp.File(run.Path(r.gyro));
+      if (!r.visual_odometry.empty()) fp.File(run.Path(r.visual_odometry));
     }
     const bool cached = UpToDate(dir, fp.Hex(), req.force);
     if (!cached) {
       fs::create_directories(dir);
       std::map<int, OdometryIntegrator> odo;
       std::map<int, std::vector<OdometrySample>> gyro;
+      std::map<int, std::vector<VisualOdometryRow>> vo;
       int reach = std::numeric_limits<int>::max();
       std::vector<std::string> warnings;
       for (const auto& r : run.robots) {
@@ -172,6 +174,7 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
                              FormatDouble(t) + " (integrated across)");
         reach = std::min(reach, static_cast<int>(std::floor((it.t_end() - run.t0) / run.dt + 1e-9)) + 1);
         if (!r.gyro.empty()) gyro[r.id] = ReadGyro(run.Path(r.gyro));
+        if (!r.visual_odometry.empty()) vo[r.id] = ReadVisualOdometry(run.Path(r.visual_odometry));
         odo.emplace(r.id, std::move(it));
       }
       if (steps == 0) steps = reach;
@@ -181,11 +184,24 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
         steps = reach;
       }
       std::string csv = "k,robot,x,y,z,qw,qx,qy,qz" + CovHeader() + "\n";
+      std::map<int, long> vo_used;
       for (int k = 1; k < steps; ++k)
         for (const auto& r : run.robots) {
           const double ta = run.t0 + (k - 1) * run.dt, tb = run.t0 + k * run.dt;
           PlanarIncrement inc = odo.at(r.id).Between(ta, tb);
           if (gyro.count(r.id)) FuseYaw(&inc, IntegrateGyro(gyro[r.id], ta, tb), r.gyro_sigma * r.gyro_sigma * run.dt);
+          if (vo.count(r.id)) {
+            // The VO row spanning this step, both ends within the association tolerance.
+            const auto& rows = vo[r.id];
+            auto it = std::lower_bound(rows.begin(), rows.end(), ta - tol,
+                                       [](const VisualOdometryRow& v, double t) { return v.t0 < t; });
+            for (; it != rows.end() && it->t0 <= ta + tol; ++it)
+              if (std::abs(it->t1 - tb) <= tol) {
+                FuseIncrement(&inc, it->z, it->var.asDiagonal());
+                ++vo_used[r.id];
+                break;
+              }
+          }
           csv += std::to_string(k) + "," + std::to_string(r.id) + "," + FormatPoseCells(inc.ToSE3());
           const Mat6 S = inc.TangentCovariance();
           for (int a = 0; a < 6; ++a)
@@ -193,6 +209,13 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
           csv += "\n";
         }
       WriteFileAtomic(dir / "inter_time.csv", csv);
+      for (const auto& [id, rows] : vo) {
+        const long used = vo_used[id];
+        if (used < static_cast<long>(rows.size()))
+          warnings.push_back("robot " + std::to_string(id) + ": " + std::to_string(rows.size() - used) + " of " +
+                             std::to_string(rows.size()) + " visual-odometry rows do not span a polling step within " +
+                             FormatDouble(tol) + " s (not fused)");
+      }
       std::string w;
       for (const auto& x : warnings) w += x + "\n";
       WriteFileAtomic(dir / "warnings.txt", w);

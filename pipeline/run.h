@@ -19,6 +19,7 @@ struct RunRobotConfig {
   WheelOdometryParams wheel;          // geometry and noise model
   std::string gyro;                   // optional yaw-rate stream t,omega_z
   double gyro_sigma = 0.005;          // rad/s/√Hz: var(∫ω dt over Δt) = gyro_sigma²·Δt
+  std::string visual_odometry;        // optional t0,t1,x,y,theta,var_x,var_y,var_theta
 };
 
 struct RunConfig {

@@ -110,6 +110,36 @@ void FuseYaw(PlanarIncrement* inc, double z, double var) {
   inc->cov = 0.5 * (inc->cov + inc->cov.transpose()).eval();
 }
 
+void FuseIncrement(PlanarIncrement* inc, const Eigen::Vector3d& z, const Eigen::Matrix3d& R) {
+  const Eigen::Matrix3d S = inc->cov + R;
+  const Eigen::Matrix3d K = inc->cov * S.inverse();
+  Eigen::Vector3d innov(z(0) - inc->x, z(1) - inc->y, std::remainder(z(2) - inc->theta, 2 * M_PI));
+  const Eigen::Vector3d dx = K * innov;
+  inc->x += dx(0);
+  inc->y += dx(1);
+  inc->theta += dx(2);
+  inc->cov = (Eigen::Matrix3d::Identity() - K) * inc->cov;
+  inc->cov = 0.5 * (inc->cov + inc->cov.transpose()).eval();
+}
+
+std::vector<VisualOdometryRow> ReadVisualOdometry(const std::filesystem::path& path) {
+  CsvReader r(path, {"t0", "t1", "x", "y", "theta", "var_x", "var_y", "var_theta"});
+  std::vector<VisualOdometryRow> out;
+  while (r.Next()) {
+    VisualOdometryRow v;
+    v.t0 = r.Double(0);
+    v.t1 = r.Double(1);
+    v.z = Eigen::Vector3d(r.Double(2), r.Double(3), r.Double(4));
+    v.var = Eigen::Vector3d(r.Double(5), r.Double(6), r.Double(7));
+    v.line = r.line();
+    if (!(v.t1 > v.t0)) throw InputError(path, r.line(), "t1 must be after t0");
+    if (!(v.var.minCoeff() > 0)) throw InputError(path, r.line(), "variances must be positive");
+    if (!out.empty() && v.t0 < out.back().t0) throw InputError(path, r.line(), "t0 goes backwards");
+    out.push_back(v);
+  }
+  return out;
+}
+
 double IntegrateGyro(const std::vector<OdometrySample>& g, double ta, double tb) {
   double sum = 0;
   for (size_t i = 0; i < g.size(); ++i) {

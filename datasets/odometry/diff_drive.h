@@ -79,6 +79,20 @@ void ComposeArc(PlanarIncrement* inc, double ds, double dtheta, const Eigen::Mat
 // a Kalman update with H = [0 0 1], so x and y move with their correlation to θ.
 void FuseYaw(PlanarIncrement* inc, double dtheta_gyro, double var_gyro);
 
+// Fuses a visual-odometry increment over the same interval (z = (x, y, θ) in the start frame,
+// covariance R) into the wheel increment: a Kalman update with H = I.
+void FuseIncrement(PlanarIncrement* inc, const Eigen::Vector3d& z, const Eigen::Matrix3d& R);
+
+// A visual-odometry stream: rows t0,t1,x,y,theta,var_x,var_y,var_theta, each the planar motion
+// from the body at t0 to the body at t1, in the t0 frame, with its variances.
+struct VisualOdometryRow {
+  double t0 = 0, t1 = 0;
+  Eigen::Vector3d z = Eigen::Vector3d::Zero();
+  Eigen::Vector3d var = Eigen::Vector3d::Zero();
+  long line = 0;
+};
+std::vector<VisualOdometryRow> ReadVisualOdometry(const std::filesystem::path& path);
+
 // ∫ omega dt over [ta, tb] from a gyro stream (zero-order hold).
 double IntegrateGyro(const std::vector<OdometrySample>& gyro, double ta, double tb);
 

@@ -123,6 +123,30 @@ TEST(Odometry, GyroFusionWeightsByCovariance) {
   EXPECT_NEAR(IntegrateGyro(g, 0.5, 1.5), 0.05 + 0.15, 1e-15);
 }
 
+TEST(Odometry, VisualOdometryFusionWeightsByCovariance) {
+  OdometryIntegrator odo(OdometryKind::kVelocity, {}, Velocity(0.5, 0.2, 0, 3, 0.05));
+  const PlanarIncrement wheel = odo.Between(0, 2);
+  const Eigen::Vector3d z(wheel.x + 0.02, wheel.y - 0.01, wheel.theta + 0.03);
+  PlanarIncrement same = wheel;
+  FuseIncrement(&same, z, wheel.cov);  // equal covariance: halfway, covariance halved
+  EXPECT_NEAR(same.x, wheel.x + 0.01, 1e-12);
+  EXPECT_NEAR(same.y, wheel.y - 0.005, 1e-12);
+  EXPECT_NEAR(same.theta, wheel.theta + 0.015, 1e-12);
+  EXPECT_LT((same.cov - wheel.cov / 2).norm(), 1e-15);
+  PlanarIncrement sharp = wheel;
+  FuseIncrement(&sharp, z, 1e-12 * Eigen::Matrix3d::Identity());
+  EXPECT_NEAR(sharp.x, z(0), 1e-8);
+  EXPECT_NEAR(sharp.theta, z(2), 1e-8);
+  test::TempDir tmp;
+  test::WriteText(tmp / "vo.csv", "t0,t1,x,y,theta,var_x,var_y,var_theta\n0,0.2,0.04,0,0.01,1e-6,1e-6,1e-6\n0.2,0.1,0,0,0,1,1,1\n");
+  try {
+    ReadVisualOdometry(tmp / "vo.csv");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 3);
+  }
+}
+
 TEST(Odometry, BadStreams) {
   test::TempDir tmp;
   test::WriteText(tmp / "back.csv", "t,v,omega\n0,1,0\n0.2,1,0\n0.1,1,0\n");

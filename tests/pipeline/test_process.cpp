@@ -247,3 +247,39 @@ TEST_F(ProcessTest, BatchOverRunsAndTables) {
 
 }  // namespace
 }  // namespace mrloc
+
+namespace mrloc {
+namespace {
+
+// A visual-odometry stream far more precise than the wheels pulls the inter-time poses onto it;
+// a row that spans no polling step is counted, not fused.
+TEST_F(ProcessTest, VisualOdometryIsFusedByCovariance) {
+  const fs::path d = Copy("vo");
+  const PoseTable exact = ReadPoseTable(d / "sim" / "truth.csv");
+  std::string vo = "t0,t1,x,y,theta,var_x,var_y,var_theta\n";
+  for (int k = 1; k <= 10; ++k) {
+    const SE3 T = exact.at({1, k - 1}).Inverse() * exact.at({1, k});
+    const Mat3 R = T.rotation().matrix();
+    vo += FormatDouble(0.2 * (k - 1) + 0.004) + "," + FormatDouble(0.2 * k - 0.003) + "," + FormatDouble(T.translation().x()) +
+          "," + FormatDouble(T.translation().y()) + "," + FormatDouble(std::atan2(R(1, 0), R(0, 0))) + ",1e-12,1e-12,1e-12\n";
+  }
+  vo += "1.85,1.95,0,0,0,1,1,1\n";  // spans no step
+  WriteText(d / "robots" / "1" / "vo.csv", vo);
+  Replace(d / "run.yaml", "    odometry: robots/1/odometry.csv\n",
+          "    odometry: robots/1/odometry.csv\n    visual_odometry: robots/1/vo.csv\n");
+  const auto r = RunMrloc("process " + Q(d) + " --out " + Q(d / "out") + " --estimators dr --variants pose");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("robot 1: 1 of 11 visual-odometry rows do not span a polling step"), std::string::npos) << r.err;
+  const MeasurementSet set = ReadMeasurementSet(d / "out" / "measurements" / "pose");
+  int n = 0;
+  for (const auto& row : set.inter_time) {
+    if (row.robot != 1) continue;
+    const SE3 truth = exact.at({1, row.k - 1}).Inverse() * exact.at({1, row.k});
+    EXPECT_LT((row.T_prev_curr.translation() - truth.translation()).norm(), 1e-4) << row.k;
+    ++n;
+  }
+  EXPECT_EQ(n, 10);
+}
+
+}  // namespace
+}  // namespace mrloc
