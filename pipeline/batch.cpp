@@ -119,8 +119,11 @@ std::string AggregateBatch(const BatchRequest& request) {
   for (const std::string metric : {"bias", "std"}) {
     std::vector<PlotSeries> series;
     for (const auto& [name, rows] : groups) {
+      // Dead reckoning ignores inter-robot measurements: draw it once, as "dr".
+      const bool is_dr = name.size() > 3 && name.compare(name.size() - 3, 3, "/dr") == 0;
+      if (is_dr && name != groups.front().first && name.rfind(request.variants.front() + "/", 0) != 0) continue;
       PlotSeries ps;
-      ps.label = name;
+      ps.label = is_dr && request.variants.size() > 1 ? "dr" : name;
       for (const auto& r : rows) {
         if (r.point.id.robot != request.table_robot) continue;
         ps.x.push_back(r.point.id.k);

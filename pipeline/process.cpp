@@ -258,8 +258,7 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
       d.out = dir;
       const TargetMap map = ReadTargetMap(d.targets);
       d.detector.family = map.family;
-      CommandIo quiet{nullptr, false};
-      const DetectReport dr = RunDetect(d, quiet);
+      const DetectReport dr = RunDetect(d, io);  // its progress bar or lines
       std::string w;
       for (const auto& x : dr.warnings) w += "robot " + std::to_string(r.id) + " camera: " + x + "\n";
       WriteFileAtomic(dir / "warnings.txt", w);
@@ -296,8 +295,7 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
         d.overhead_options.body_z = run.body_z;
         d.out = dir;
         d.detector.family = ReadTargetMap(d.targets).family;
-        CommandIo quiet{nullptr, false};
-        const DetectReport dr = RunDetect(d, quiet);
+        const DetectReport dr = RunDetect(d, io);
         for (const auto& x : dr.warnings) warnings += "overhead camera: " + x + "\n";
       } else {
         // t,robot,x,y,z,qw,qx,qy,qz or t,robot,x,y,heading; linear/slerp interpolation onto the
