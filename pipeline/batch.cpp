@@ -146,10 +146,16 @@ BatchReport RunBatch(const BatchRequest& original, const CommandIo& io) {
   // Recorded run directories (run.yaml) are processed into measurement sets first (cached), at
   // OUT/sets/NAME; their default variants are the pose rows and the four projections.
   bool any_run = false;
-  for (fs::path& t : request.trials) {
+  std::vector<std::string> process_failures;
+  std::vector<fs::path> kept;
+  for (fs::path t : request.trials) {
     std::error_code ec;
-    if (!fs::exists(t / "run.yaml", ec)) continue;
+    if (!fs::exists(t / "run.yaml", ec)) {
+      kept.push_back(t);
+      continue;
+    }
     any_run = true;
+    try {
     ProcessRequest pr;
     pr.run_dir = t;
     pr.out = request.out / "processed" / t.filename();
@@ -162,8 +168,15 @@ BatchReport RunBatch(const BatchRequest& original, const CommandIo& io) {
     const fs::path set = request.out / "sets" / t.filename();
     fs::create_directories(set);
     fs::copy(rep.measurements, set, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
-    t = set;
+    kept.push_back(set);
+    } catch (const std::exception& e) {
+      // A run that cannot be processed is reported; the others go on.
+      process_failures.push_back(t.string() + " process: " + e.what());
+      if (io.log) *io.log << "warning: " << process_failures.back() << "\n";
+    }
   }
+  request.trials = kept;
+  if (request.trials.empty()) throw InputError("batch: no trial could be processed (" + process_failures.front() + ")");
   if (request.variants.empty()) {
     if (any_run) request.variants = {"pose", "orientation", "position", "bearing", "distance"};
     else request.variants = {"as-is"};
@@ -194,6 +207,7 @@ BatchReport RunBatch(const BatchRequest& original, const CommandIo& io) {
   }
   BatchReport report;
   report.trials = static_cast<int>(request.trials.size());
+  report.failures = process_failures;
   std::vector<const Run*> todo;
   for (const Run& r : runs) {
     std::error_code ec;
@@ -233,7 +247,7 @@ BatchReport RunBatch(const BatchRequest& original, const CommandIo& io) {
   for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
   for (auto& th : pool) th.join();
   progress.Finish();
-  report.runs = static_cast<long>(todo.size() - report.failures.size());
+  report.runs = static_cast<long>(todo.size() - (report.failures.size() - process_failures.size()));
 
   {
     std::string t = "trial,path\n";

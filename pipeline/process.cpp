@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "calib/camera_io.h"
+#include <opencv2/imgcodecs.hpp>
 #include "datasets/io/csv.h"
 #include "datasets/io/measurement_io.h"
 #include "datasets/odometry/diff_drive.h"
@@ -140,6 +141,45 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
     std::getline(in, s);
     return s;
   };
+
+  // 0. Calibration check: every camera and the target map read and agree with the images.
+  {
+    Timer timer;
+    std::optional<TargetMap> map;
+    if (!run.targets.empty()) map = ReadTargetMap(run.Path(run.targets));
+    auto check_images = [&](const std::string& camera_file, const std::string& images_csv) {
+      const PinholeCamera cam = ReadCamera(run.Path(camera_file));
+      std::ifstream in(run.Path(images_csv));
+      std::string line;
+      std::getline(in, line);
+      while (std::getline(in, line)) {
+        const auto c = line.find(',');
+        if (c == std::string::npos || line.empty() || line[0] == '#') continue;
+        const fs::path f = run.Path(images_csv).parent_path() / line.substr(c + 1);
+        const cv::Mat im = cv::imread(f.string(), cv::IMREAD_GRAYSCALE);
+        if (im.empty()) continue;  // the detect stage counts unreadable frames
+        if (im.cols != cam.width || im.rows != cam.height)
+          throw InputError(run.Path(camera_file), 0, "is for " + std::to_string(cam.width) + "x" + std::to_string(cam.height) +
+                                                         " images, but " + f.string() + " is " + std::to_string(im.cols) +
+                                                         "x" + std::to_string(im.rows));
+        break;  // the first readable image
+      }
+    };
+    for (const auto& r : run.robots) {
+      if (map && map->TagsOf(r.id).empty())
+        rep.warnings.push_back("robot " + std::to_string(r.id) + " has no tags in " + run.targets + ": no one can see it");
+      if (r.images.empty()) continue;
+      const RobotRig* rig = map ? map->FindRobot(r.id) : nullptr;
+      if (!rig || !rig->has_camera)
+        throw InputError(run.Path(run.targets), 0, "robot " + std::to_string(r.id) + " has images but no T_body_cam");
+      check_images(r.camera, r.images);
+    }
+    if (run.truth_source == "overhead") {
+      ReadOverhead(run.Path(run.truth_pose));
+      check_images(run.truth_camera, run.truth_images);
+    }
+    stage_done("calibration check", false, timer);
+  }
 
   // 1. Odometry fusion → inter_time rows.
   int steps = run.steps;

@@ -177,7 +177,10 @@ TEST_F(ProcessTest, BadAndPartialRuns) {
   r = RunMrloc("process " + Q(d) + " --out " + Q(d / "out"));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("odometry.csv:12: time"), std::string::npos) << r.err;
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  // One line says what and where (after the stage progress lines).
+  EXPECT_EQ(r.err.find("mrloc: error:"), r.err.rfind("mrloc: error:")) << r.err;
+  EXPECT_EQ(r.err.back(), '\n');
+  EXPECT_EQ(r.err.find('\n', r.err.find("mrloc: error:")), r.err.size() - 1) << r.err;
   // A gap of seconds in the odometry, a corrupt image, and a robot that is never seen.
   d = Copy("partial");
   {
@@ -199,6 +202,12 @@ TEST_F(ProcessTest, BadAndPartialRuns) {
   EXPECT_NE(r.err.find("robot 1 is never seen"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("robot 2 is never seen"), std::string::npos) << r.err;
   EXPECT_NE(ReadText(d / "out" / "report.md").find("## Warnings (4)"), std::string::npos) << ReadText(d / "out" / "report.md");
+  // A camera file for another image size.
+  d = Copy("wrongcam");
+  Replace(d / "calib" / "onboard_cam.yaml", "image_width: 320", "image_width: 640");
+  r = RunMrloc("process " + Q(d) + " --out " + Q(d / "out"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("onboard_cam.yaml: is for 640x240 images, but"), std::string::npos) << r.err;
   // A bad run.yaml key, with its line.
   d = Copy("badkey");
   Replace(d / "run.yaml", "  dt: 0.2", "  dt: 0.2\n  polling: 5");
@@ -243,6 +252,15 @@ TEST_F(ProcessTest, BatchOverRunsAndTables) {
   const auto bad = RunMrloc("tables " + Q(dir_->path()));
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("not a batch directory"), std::string::npos) << bad.err;
+  // A run that cannot be processed is reported (exit 1), and the others are done.
+  const fs::path broken = Copy("trial_broken");
+  fs::remove(broken / "robots" / "1" / "odometry.csv");
+  const fs::path out2 = dir_->path() / "batch2";
+  const auto f = RunMrloc("batch " + Q(a) + " " + Q(broken) + " --out " + Q(out2) + " --estimators dr --bootstrap 0");
+  EXPECT_EQ(f.exit_code, 1) << f.err;
+  EXPECT_NE(f.err.find("trial_broken process:"), std::string::npos) << f.err;
+  EXPECT_NE(f.err.find("1 trials, 5 runs done, 0 already done, 1 failed"), std::string::npos) << f.err;
+  EXPECT_NE(ReadText(out2 / "failures.csv").find("robot 1 odometry"), std::string::npos);
 }
 
 }  // namespace
