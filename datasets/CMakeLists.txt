@@ -7,6 +7,7 @@ add_library(mrloc_datasets
   render/renderer.cpp
   odometry/diff_drive.cpp
   sim/recorded_run.cpp
+  adapters/mrclam.cpp
 )
 add_library(mrloc::datasets ALIAS mrloc_datasets)
 target_link_libraries(mrloc_datasets PUBLIC mrloc::estimate mrloc::detect mrloc::calib opencv_core

@@ -36,10 +36,22 @@ fs::path RunPath(const BatchRequest& r, const Run& run) {
   return r.out / "runs" / r.trials[run.trial].filename() / run.variant / (run.estimator + ".csv");
 }
 
+}  // namespace
+
+MeasurementSet OnlyType(MeasurementSet set, MeasurementType type) {
+  if (type != MeasurementType::kPose) set = ProjectMeasurementSet(set, type);
+  std::erase_if(set.inter_robot, [&](const InterRobotRow& r) { return TypeOf(r.z) != type; });
+  return set;
+}
+
+namespace {
+
+// Variant T: pose rows projected to T, then only rows of type T (a set that mixes types, such as
+// an MR.CLAM import, is compared type by type). "as-is": the set unchanged.
 MeasurementSet Variant(const fs::path& dir, const std::string& variant) {
   MeasurementSet set = ReadMeasurementSet(dir);
-  if (variant == "as-is" || variant == "pose") return set;
-  return ProjectMeasurementSet(set, *ParseMeasurementType(variant));
+  if (variant == "as-is") return set;
+  return OnlyType(std::move(set), *ParseMeasurementType(variant));
 }
 
 std::string Cell(double v) { return std::isfinite(v) ? FormatDouble(v) : ""; }

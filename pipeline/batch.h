@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "estimate/graph/measurement_set.h"
 #include "pipeline/commands.h"
 
 namespace mrloc {
@@ -44,6 +45,10 @@ struct BatchReport {
 };
 
 BatchReport RunBatch(const BatchRequest& request, const CommandIo& io);
+
+// The inter-robot rows of one type: pose rows projected to it (Knuth & Barooah Sec. 6), rows of
+// other types dropped. Batch and process variants are this; `mrloc project` keeps other rows.
+MeasurementSet OnlyType(MeasurementSet set, MeasurementType type);
 
 // mrloc tables DIR: regenerates summary.csv/md/tex and bias.png/std.png of a batch directory from
 // its per-trial results (DIR/trials.csv, DIR/runs/...), e.g. with other steps or another robot.

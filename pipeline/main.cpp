@@ -11,6 +11,7 @@
 #include "pipeline/config.h"
 #include "pipeline/image_stages.h"
 #include "pipeline/process.h"
+#include "datasets/adapters/mrclam.h"
 #include "pipeline/progress.h"
 #include "pipeline/reproduce.h"
 
@@ -182,6 +183,20 @@ int Main(int argc, char** argv) {
   c_tables->add_option("--bootstrap", tables.bootstrap, "bootstrap replicates of the 95% intervals (default 200)")
       ->check(CLI::NonNegativeNumber);
 
+  auto* c_import = app.add_subcommand("import", "Convert a public dataset into a run directory (docs/mrclam.md).");
+  c_import->require_subcommand(1);
+  std::filesystem::path mrclam_dir, mrclam_out;
+  MrclamImportOptions mrclam;
+  auto* c_mrclam = c_import->add_subcommand(
+      "mrclam", "UTIAS MR.CLAM: odometry, Vicon truth, robot range/bearing sightings (→ distance, bearing, "
+                "position rows) and landmark sightings; optionally split into windows (trials).");
+  c_mrclam->add_option("DATASET_DIR", mrclam_dir, "e.g. MRCLAM_Dataset7")->required();
+  c_mrclam->add_option("--out", mrclam_out, "run directory to write")->required();
+  c_mrclam->add_option("--dt", mrclam.dt, "polling period, s (default 0.2)")->check(CLI::PositiveNumber);
+  c_mrclam->add_option("--window", mrclam.window, "also write windows/w_NNNN of this length, s (trials)")
+      ->check(CLI::NonNegativeNumber);
+  c_mrclam->add_option("--tolerance", mrclam.tolerance, "step association, s (default dt/2)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -216,6 +231,12 @@ int Main(int argc, char** argv) {
     const ReproduceReport r = RunReproduce(repro, io);
     std::cout << r.markdown;
     info << "mrloc reproduce: " << r.config.string() << " -> " << r.out.string() << "\n";
+  } else if (c_mrclam->parsed()) {
+    const MrclamImportReport r = ImportMrclam(mrclam_dir, mrclam_out, mrclam);
+    for (const auto& w : r.warnings) info << "mrloc import mrclam: warning: " << w << "\n";
+    info << "mrloc import mrclam: " << r.robots << " robots, " << r.steps << " steps of " << mrclam.dt << " s, "
+         << r.robot_sightings << " robot sightings, " << r.landmark_sightings << " landmark sightings, "
+         << r.windows << " windows -> " << mrclam_out.string() << "\n";
   } else if (c_tables->parsed()) {
     std::cout << RunTables(tables);
     info << "mrloc tables: " << tables.dir.string() << "/summary.{csv,md,tex}, bias.png, std.png\n";

@@ -21,6 +21,7 @@
 #include "estimate/common/error.h"
 #include "evaluate/errors.h"
 #include "evaluate/plot.h"
+#include "pipeline/batch.h"
 #include "pipeline/config.h"
 #include "pipeline/image_stages.h"
 #include "pipeline/run.h"
@@ -430,7 +431,7 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
         set.inter_robot.push_back({k, r.Int(1), r.Int(2), PoseMeasurement{ReadPose(r, 4)}, r.line()});
       }
     }
-    long unassociated = 0, unknown_robot = 0;
+    long unassociated = 0, unknown_robot = 0, outside = 0;
     std::set<int> ids;
     for (const auto& rc : run.robots) ids.insert(rc.id);
     if (!run.relative.empty()) {
@@ -439,6 +440,7 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
       while (r.Next()) {
         const double t = r.Double(0);
         const long k = std::lround((t - run.t0) / run.dt);
+        if (t < run.t0 - tol || t > run.t0 + K * run.dt + tol) { ++outside; continue; }  // another window's
         if (k < 0 || k > K || std::abs(t - run.t0 - static_cast<double>(k) * run.dt) > tol) { ++unassociated; continue; }
         const int i = r.Int(1), j = r.Int(2);
         if (!ids.count(i) || !ids.count(j)) { ++unknown_robot; continue; }
@@ -461,7 +463,9 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
       }
       if (unassociated)
         rep.warnings.push_back(run.relative + ": " + std::to_string(unassociated) + " measurement(s) more than " +
-                               FormatDouble(tol) + " s from a step, or outside the run (dropped, counted)");
+                               FormatDouble(tol) + " s from a step (dropped, counted)");
+      if (talk && outside)
+        log << "mrloc process: " << outside << " measurement(s) of " << run.relative << " outside this run's time span\n";
       if (unknown_robot)
         rep.warnings.push_back(run.relative + ": " + std::to_string(unknown_robot) + " measurement(s) of robots not in run.yaml");
     }
@@ -493,7 +497,7 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
     fs::create_directories(mdir);
     WriteMeasurementSetAtomic(rep.measurements, set);
     for (const auto& v : req.variants)
-      if (v != "pose") RunProject({rep.measurements, v, mdir / v});
+      if (v != "pose") WriteMeasurementSetAtomic(mdir / v, OnlyType(set, *ParseMeasurementType(v)));
     std::string w;
     for (size_t i = warnings_before; i < rep.warnings.size(); ++i) w += rep.warnings[i] + "\n";
     WriteFileAtomic(mdir / "warnings.txt", w);

@@ -18,7 +18,7 @@ mrloc_test(test_lie lie/test_lie.cpp)
 mrloc_test(test_estimate estimate/test_graph.cpp estimate/test_dr.cpp estimate/test_project.cpp
            estimate/test_cost.cpp estimate/test_solvers.cpp estimate/test_rpgo_drpgo.cpp)
 mrloc_test(test_datasets datasets/test_measurement_io.cpp datasets/test_sim.cpp datasets/test_vmf.cpp
-           datasets/test_renderer.cpp datasets/test_odometry.cpp)
+           datasets/test_renderer.cpp datasets/test_odometry.cpp datasets/test_mrclam.cpp)
 target_link_libraries(test_datasets PRIVATE opencv_imgproc opencv_calib3d)
 mrloc_test(test_evaluate evaluate/test_errors.cpp evaluate/test_bootstrap.cpp evaluate/test_plot.cpp)
 target_link_libraries(test_evaluate PRIVATE opencv_imgcodecs)

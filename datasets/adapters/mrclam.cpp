@@ -1,0 +1,254 @@
+#include "datasets/adapters/mrclam.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "datasets/io/csv.h"
+#include "estimate/common/error.h"
+
+namespace mrloc {
+namespace fs = std::filesystem;
+namespace {
+
+struct Row {
+  std::vector<double> v;
+  long line = 0;
+};
+
+// Whitespace-separated numbers; '#' lines and blank lines skipped.
+std::vector<Row> ReadTable(const fs::path& path, size_t columns) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, 0, "cannot open file");
+  std::vector<Row> rows;
+  std::string line;
+  long n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    Row r;
+    r.line = n;
+    const char* p = line.c_str();
+    char* end = nullptr;
+    for (;;) {
+      const double x = std::strtod(p, &end);
+      if (end == p) break;
+      r.v.push_back(x);
+      p = end;
+    }
+    while (*p == ' ' || *p == '\t' || *p == '\r') ++p;
+    if (*p != '\0' || r.v.size() < columns)
+      throw InputError(path, n, "expected " + std::to_string(columns) + " numbers separated by whitespace");
+    for (double x : r.v)
+      if (!std::isfinite(x)) throw InputError(path, n, "values must be finite");
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+struct Track {  // a robot's Vicon truth: times and poses
+  std::vector<double> t;
+  std::vector<std::array<double, 3>> pose;
+};
+
+bool HasTruth(const Track& tr, double t, double max_gap) {
+  auto it = std::lower_bound(tr.t.begin(), tr.t.end(), t);
+  if (it != tr.t.end() && *it == t) return true;
+  if (it == tr.t.begin() || it == tr.t.end()) return false;
+  return *it - *(it - 1) <= max_gap;
+}
+
+std::string Rel(const std::string& prefix, const std::string& path) { return prefix + path; }
+
+std::string RunYaml(const std::string& name, const std::string& prefix, double t0, int steps, double dt,
+                    double tolerance, const std::vector<int>& robots) {
+  std::ostringstream y;
+  y << "# mrloc run imported from UTIAS MR.CLAM by mrloc import mrclam (docs/mrclam.md).\n"
+    << "run:\n  name: " << name << "\n  dt: " << FormatDouble(dt) << "\n  t0: " << FormatDouble(t0)
+    << "          # Unix time of step 0\n  steps: " << steps << "\n  tolerance: " << FormatDouble(tolerance)
+    << "   # a sighting goes to its nearest step\n  relative: " << Rel(prefix, "data/relative.csv") << "\n"
+    << "ground_truth:\n  source: file\n  file: " << Rel(prefix, "data/ground_truth.csv") << "   # Vicon\n"
+    << "robots:\n";
+  for (int r : robots)
+    y << "  - id: " << r << "\n    odometry: " << Rel(prefix, "data/robots/" + std::to_string(r) + "/odometry.csv")
+      << "\n    odometry_type: velocity   # the commanded (v, omega) of the iRobot Create\n";
+  return y.str();
+}
+
+}  // namespace
+
+void MrclamImportOptions::Validate() const {
+  if (!(dt > 0)) throw UsageError("import mrclam: --dt must be > 0");
+  if (!(window >= 0)) throw UsageError("import mrclam: --window must be >= 0");
+  if (window > 0 && window < 2 * dt) throw UsageError("import mrclam: --window must be at least 2 dt");
+  if (!(max_truth_gap > 0)) throw UsageError("import mrclam: max_truth_gap must be > 0");
+}
+
+MrclamImportReport ImportMrclam(const fs::path& dataset, const fs::path& out, const MrclamImportOptions& o) {
+  o.Validate();
+  const double tol = o.tolerance >= 0 ? o.tolerance : o.dt / 2;
+  std::error_code ec;
+  if (!fs::is_directory(dataset, ec)) throw InputError(dataset, 0, "not a directory");
+  int R = 0;
+  while (fs::exists(dataset / ("Robot" + std::to_string(R + 1) + "_Odometry.dat"), ec)) ++R;
+  if (R == 0) throw InputError(dataset, 0, "no Robot1_Odometry.dat: not an MR.CLAM dataset directory");
+  MrclamImportReport rep;
+  rep.robots = R;
+  // Barcodes: subject → barcode; robots are subjects 1..R, landmarks the others.
+  std::map<int, int> subject_of;
+  for (const Row& r : ReadTable(dataset / "Barcodes.dat", 2)) subject_of[static_cast<int>(r.v[1])] = static_cast<int>(r.v[0]);
+  std::map<int, std::array<double, 4>> landmarks;
+  if (fs::exists(dataset / "Landmark_Groundtruth.dat", ec))
+    for (const Row& r : ReadTable(dataset / "Landmark_Groundtruth.dat", 5))
+      landmarks[static_cast<int>(r.v[0])] = {r.v[1], r.v[2], r.v[3], r.v[4]};
+
+  fs::create_directories(out / "data");
+  std::vector<Track> truth(R + 1);
+  double t_start = -1e300, t_end = 1e300;
+  std::string gt = "t,robot,x,y,heading\n";
+  for (int r = 1; r <= R; ++r) {
+    const std::string id = std::to_string(r);
+    // Odometry: strictly increasing times; later duplicates dropped.
+    const fs::path of = dataset / ("Robot" + id + "_Odometry.dat");
+    std::string odo = "t,v,omega\n";
+    double last = -1e300, first = 0;
+    long n = 0;
+    for (const Row& row : ReadTable(of, 3)) {
+      if (row.v[0] == last) { ++rep.odometry_duplicates; continue; }
+      if (row.v[0] < last) throw InputError(of, row.line, "time goes backwards");
+      if (n == 0) first = row.v[0];
+      last = row.v[0];
+      odo += FormatDouble(row.v[0]) + "," + FormatDouble(row.v[1]) + "," + FormatDouble(row.v[2]) + "\n";
+      ++n;
+    }
+    if (n < 2) throw InputError(of, 0, "fewer than two odometry samples");
+    rep.odometry_rows += n;
+    WriteFileAtomic(out / "data" / "robots" / id / "odometry.csv", odo);
+    // Vicon.
+    const fs::path gf = dataset / ("Robot" + id + "_Groundtruth.dat");
+    Track& tr = truth[r];
+    for (const Row& row : ReadTable(gf, 4)) {
+      if (!tr.t.empty() && row.v[0] == tr.t.back()) { ++rep.truth_duplicates; continue; }
+      if (!tr.t.empty() && row.v[0] < tr.t.back()) throw InputError(gf, row.line, "time goes backwards");
+      if (!tr.t.empty() && row.v[0] - tr.t.back() > o.max_truth_gap) ++rep.truth_gaps;
+      tr.t.push_back(row.v[0]);
+      tr.pose.push_back({row.v[1], row.v[2], row.v[3]});
+      gt += FormatDouble(row.v[0]) + "," + id + "," + FormatDouble(row.v[1]) + "," + FormatDouble(row.v[2]) + "," +
+            FormatDouble(row.v[3]) + "\n";
+    }
+    if (tr.t.empty()) throw InputError(gf, 0, "no ground truth");
+    rep.truth_rows += static_cast<long>(tr.t.size());
+    t_start = std::max({t_start, first, tr.t.front()});
+    t_end = std::min(t_end, last);
+  }
+  WriteFileAtomic(out / "data" / "ground_truth.csv", gt);
+  if (!(t_end > t_start + o.dt)) throw InputError(dataset, 0, "the robots' odometry and truth do not overlap in time");
+  rep.t_start = t_start;
+  rep.steps = static_cast<int>(std::floor((t_end - t_start) / o.dt + 1e-9)) + 1;
+  rep.t_end = t_start + (rep.steps - 1) * o.dt;
+
+  // Sightings, in time order.
+  struct Sighting {
+    double t;
+    int i, j;
+    double range, bearing;
+  };
+  std::vector<Sighting> robots_seen, landmarks_seen;
+  for (int r = 1; r <= R; ++r) {
+    const fs::path mf = dataset / ("Robot" + std::to_string(r) + "_Measurement.dat");
+    if (!fs::exists(mf, ec)) {
+      rep.warnings.push_back("robot " + std::to_string(r) + ": no " + mf.filename().string() + " (no sightings)");
+      continue;
+    }
+    for (const Row& row : ReadTable(mf, 4)) {
+      const int barcode = static_cast<int>(row.v[1]);
+      const auto it = subject_of.find(barcode);
+      if (it == subject_of.end()) { ++rep.unknown_barcodes; continue; }
+      const int s = it->second;
+      if (s == r) { ++rep.self_sightings; continue; }
+      if (s >= 1 && s <= R) {
+        robots_seen.push_back({row.v[0], r, s, row.v[2], row.v[3]});
+        if (!HasTruth(truth[r], row.v[0], o.max_truth_gap) || !HasTruth(truth[s], row.v[0], o.max_truth_gap))
+          ++rep.sightings_without_truth;
+      } else if (landmarks.count(s)) {
+        landmarks_seen.push_back({row.v[0], r, s, row.v[2], row.v[3]});
+      } else {
+        ++rep.unknown_barcodes;
+      }
+    }
+  }
+  auto by_time = [](const Sighting& a, const Sighting& b) { return a.t < b.t; };
+  std::stable_sort(robots_seen.begin(), robots_seen.end(), by_time);
+  std::stable_sort(landmarks_seen.begin(), landmarks_seen.end(), by_time);
+  rep.robot_sightings = static_cast<long>(robots_seen.size());
+  rep.landmark_sightings = static_cast<long>(landmarks_seen.size());
+  // A range-and-bearing sighting gives a distance row, a planar bearing row and, the two being
+  // simultaneous, a position row: the three types on the same data.
+  std::string rel = "t,observer,target,type,x,y,z,qw,qx,qy,qz,d\n";
+  for (const Sighting& s : robots_seen) {
+    const std::string head = FormatDouble(s.t) + "," + std::to_string(s.i) + "," + std::to_string(s.j) + ",";
+    const double c = std::cos(s.bearing), sn = std::sin(s.bearing);
+    rel += head + "distance,,,,,,,," + FormatDouble(s.range) + "\n";
+    rel += head + "bearing," + FormatDouble(c) + "," + FormatDouble(sn) + ",0,,,,,\n";
+    rel += head + "position," + FormatDouble(s.range * c) + "," + FormatDouble(s.range * sn) + ",0,,,,,\n";
+  }
+  WriteFileAtomic(out / "data" / "relative.csv", rel);
+  std::string lm = "landmark,x,y,sd_x,sd_y\n";
+  for (const auto& [id, v] : landmarks)
+    lm += std::to_string(id) + "," + FormatDouble(v[0]) + "," + FormatDouble(v[1]) + "," + FormatDouble(v[2]) + "," +
+          FormatDouble(v[3]) + "\n";
+  WriteFileAtomic(out / "data" / "landmarks.csv", lm);
+  std::string ls = "t,robot,landmark,range,bearing\n";
+  for (const Sighting& s : landmarks_seen)
+    ls += FormatDouble(s.t) + "," + std::to_string(s.i) + "," + std::to_string(s.j) + "," + FormatDouble(s.range) + "," +
+          FormatDouble(s.bearing) + "\n";
+  WriteFileAtomic(out / "data" / "landmark_sightings.csv", ls);
+
+  std::vector<int> all;
+  for (int r = 1; r <= R; ++r) all.push_back(r);
+  WriteFileAtomic(out / "run.yaml", RunYaml(out.filename().string(), "", t_start, rep.steps, o.dt, tol, all));
+  if (o.window > 0) {
+    const int wsteps = static_cast<int>(std::lround(o.window / o.dt)) + 1;
+    for (int w = 0;; ++w) {
+      const double t0 = t_start + w * (wsteps - 1) * o.dt;
+      if (t0 + (wsteps - 1) * o.dt > rep.t_end + 1e-9) break;
+      std::vector<int> robots;
+      for (int r = 1; r <= R; ++r) {
+        if (HasTruth(truth[r], t0, o.max_truth_gap)) robots.push_back(r);
+        else ++rep.windows_dropped_robots;
+      }
+      if (robots.empty()) continue;
+      char name[32];
+      std::snprintf(name, sizeof name, "w_%04d", w);
+      WriteFileAtomic(out / "windows" / name / "run.yaml", RunYaml(name, "../../", t0, wsteps, o.dt, tol, robots));
+      ++rep.windows;
+    }
+  }
+  auto warn = [&](long n, const std::string& what) {
+    if (n > 0) rep.warnings.push_back(std::to_string(n) + " " + what);
+  };
+  warn(rep.odometry_duplicates, "odometry rows with a duplicate time (later ones dropped)");
+  warn(rep.truth_duplicates, "ground-truth rows with a duplicate time (later ones dropped)");
+  warn(rep.truth_gaps, "gaps of more than " + FormatDouble(o.max_truth_gap) + " s in the ground truth (no truth there)");
+  warn(rep.unknown_barcodes, "sightings of unknown barcodes (dropped)");
+  warn(rep.self_sightings, "sightings of the observer's own barcode (dropped)");
+  warn(rep.sightings_without_truth, "robot sightings when the observer or the target has no ground truth (kept)");
+  warn(rep.windows_dropped_robots, "(window, robot) pairs left out: the robot has no ground truth at the window's start");
+  std::ostringstream y;
+  y << "# mrloc import mrclam: what was read and what was dropped\n"
+    << "dataset: " << dataset.string() << "\nrobots: " << R << "\ndt: " << FormatDouble(o.dt)
+    << "\ntolerance: " << FormatDouble(tol) << "\nt_start: " << FormatDouble(rep.t_start) << "\nsteps: " << rep.steps
+    << "\nodometry_rows: " << rep.odometry_rows << "\ntruth_rows: " << rep.truth_rows
+    << "\nrobot_sightings: " << rep.robot_sightings << "\nlandmark_sightings: " << rep.landmark_sightings
+    << "\nwindows: " << rep.windows << "\nwarnings:\n";
+  for (const auto& w : rep.warnings) y << "  - \"" << w << "\"\n";
+  WriteFileAtomic(out / "import.yaml", y.str());
+  return rep;
+}
+
+}  // namespace mrloc

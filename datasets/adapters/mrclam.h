@@ -1,0 +1,42 @@
+// The UTIAS MR.CLAM dataset (Leung, Halpern, Barfoot & Liu, IJRR 2011) → an mrloc run directory
+// (docs/mrclam.md, docs/run-format.md). Odometry (t v ω) becomes velocity streams, Vicon poses a
+// planar ground-truth file, robot-to-robot range/bearing sightings relative measurements, and
+// landmark sightings are kept for later use. Every dropped or doubtful record is counted.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace mrloc {
+
+struct MrclamImportOptions {
+  double dt = 0.2;         // polling period of the run, s
+  double tolerance = -1;   // step association, s; < 0: dt/2 (every sighting goes to its nearest step)
+  double window = 0;       // > 0: also write windows/w_NNNN/run.yaml, trials of this length (s)
+  double max_truth_gap = 0.5;  // s: a longer gap in a robot's Vicon track counts as no truth
+  void Validate() const;   // throws UsageError
+};
+
+struct MrclamImportReport {
+  int robots = 0;
+  double t_start = 0, t_end = 0;      // the run's step 0 and last step times (Unix s)
+  int steps = 0;
+  long odometry_rows = 0, odometry_duplicates = 0;
+  long truth_rows = 0, truth_duplicates = 0, truth_gaps = 0;
+  long robot_sightings = 0;           // robot → robot range/bearing pairs (→ 3 rows each)
+  long landmark_sightings = 0;        // robot → landmark (data/landmark_sightings.csv)
+  long unknown_barcodes = 0;
+  long self_sightings = 0;
+  long sightings_without_truth = 0;   // of a robot without Vicon truth at that time (kept, counted)
+  int windows = 0;
+  long windows_dropped_robots = 0;    // (window, robot) pairs left out: no truth at the window start
+  std::vector<std::string> warnings;  // one line per kind of problem, with its count
+};
+
+// Reads DATASET_DIR (Barcodes.dat, Landmark_Groundtruth.dat, RobotN_{Odometry,Measurement,
+// Groundtruth}.dat for N = 1, 2, ...) and writes OUT_DIR. Malformed lines are InputError FILE:LINE.
+MrclamImportReport ImportMrclam(const std::filesystem::path& dataset, const std::filesystem::path& out,
+                                const MrclamImportOptions& options);
+
+}  // namespace mrloc

@@ -1,0 +1,113 @@
+// mrloc import mrclam on a hand-made excerpt (tests/data/mrclam_excerpt/README.md): barcode
+// mapping, the three rows per sighting, step association, interpolated truth, odometry, windows,
+// and every robustness count; then mrloc process on the imported run.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/test_util.h"
+#include "datasets/adapters/mrclam.h"
+#include "datasets/io/csv.h"
+#include "datasets/io/measurement_io.h"
+
+namespace mrloc {
+namespace {
+
+using test::Q;
+using test::ReadText;
+using test::RunMrloc;
+using test::TempDir;
+namespace fs = std::filesystem;
+
+TEST(Mrclam, ImportCountsAndRows) {
+  TempDir tmp;
+  MrclamImportOptions o;
+  o.window = 1.0;
+  const MrclamImportReport r = ImportMrclam(test::TestData("mrclam_excerpt"), tmp / "run", o);
+  EXPECT_EQ(r.robots, 2);
+  EXPECT_DOUBLE_EQ(r.t_start, 100.0);
+  EXPECT_EQ(r.steps, 16);  // 100.0 .. 103.0 every 0.2 s
+  EXPECT_EQ(r.odometry_rows, 62);
+  EXPECT_EQ(r.odometry_duplicates, 1);
+  EXPECT_EQ(r.robot_sightings, 2);
+  EXPECT_EQ(r.landmark_sightings, 1);
+  EXPECT_EQ(r.unknown_barcodes, 1);
+  EXPECT_EQ(r.self_sightings, 1);
+  EXPECT_EQ(r.sightings_without_truth, 1);  // robot 2 at 102.45 s
+  EXPECT_EQ(r.windows, 3);
+  EXPECT_EQ(r.windows_dropped_robots, 1);   // robot 2 in the window from 102 s
+  bool missing_file_warned = false;
+  for (const auto& w : r.warnings) missing_file_warned |= w.find("no Robot2_Measurement.dat") != std::string::npos;
+  EXPECT_TRUE(missing_file_warned);
+  // A sighting: distance, bearing and position rows; bearing π/6 at 2 m → (√3, 1, 0).
+  CsvReader rel(tmp / "run" / "data" / "relative.csv",
+                {"t", "observer", "target", "type", "x", "y", "z", "qw", "qx", "qy", "qz", "d"});
+  ASSERT_TRUE(rel.Next());
+  EXPECT_EQ(rel.Str(3), "distance");
+  EXPECT_EQ(rel.Int(1), 1);
+  EXPECT_EQ(rel.Int(2), 2);  // barcode 14 → subject 2
+  EXPECT_EQ(rel.Double(11), 2.0);
+  ASSERT_TRUE(rel.Next());
+  EXPECT_EQ(rel.Str(3), "bearing");
+  EXPECT_NEAR(rel.Double(4), std::sqrt(3.0) / 2, 1e-9);
+  EXPECT_NEAR(rel.Double(5), 0.5, 1e-9);
+  ASSERT_TRUE(rel.Next());
+  EXPECT_EQ(rel.Str(3), "position");
+  EXPECT_NEAR(rel.Double(4), std::sqrt(3.0), 1e-9);
+  EXPECT_NEAR(rel.Double(5), 1.0, 1e-9);
+  EXPECT_NE(ReadText(tmp / "run" / "data" / "landmark_sightings.csv").find("100.9,1,6,2.236,1.107"), std::string::npos);
+  // The last window leaves robot 2 out.
+  const std::string w2 = ReadText(tmp / "run" / "windows" / "w_0002" / "run.yaml");
+  EXPECT_NE(w2.find("t0: 102"), std::string::npos) << w2;
+  EXPECT_EQ(w2.find("id: 2"), std::string::npos) << w2;
+  EXPECT_NE(ReadText(tmp / "run" / "import.yaml").find("1 sightings of unknown barcodes"), std::string::npos);
+}
+
+TEST(Mrclam, ImportedRunProcesses) {
+  TempDir tmp;
+  auto r = RunMrloc("import mrclam " + Q(test::TestData("mrclam_excerpt")) + " --out " + Q(tmp / "run") + " --window 1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("1 odometry rows with a duplicate time"), std::string::npos) << r.err;
+  r = RunMrloc("process " + Q(tmp / "run") + " --out " + Q(tmp / "out") + " --estimators dr,drpgo --variants distance,bearing,position");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // Robot 2's truth ends at 101.9 s: steps 10..15 have none, counted.
+  EXPECT_NE(r.err.find("robot 2 has no truth at 6 of 16 steps"), std::string::npos) << r.err;
+  const MeasurementSet set = ReadMeasurementSet(tmp / "out" / "measurements" / "distance");
+  ASSERT_EQ(set.inter_robot.size(), 2u);
+  EXPECT_EQ(set.inter_robot[0].k, 2);   // 100.31 s → step 2 (100.4 s), within dt/2
+  EXPECT_EQ(set.inter_robot[1].k, 12);  // 102.45 s → step 12
+  EXPECT_EQ(std::get<DistanceMeasurement>(set.inter_robot[0].z).d_ij, 2.0);
+  // Odometry integrated exactly (straight, 0.1 m/s): 2 cm per step; truth interpolated from 0.07 s samples.
+  for (const auto& row : set.inter_time)
+    if (row.robot == 1) {
+      EXPECT_NEAR(row.T_prev_curr.translation().x(), 0.02, 1e-12);
+    }
+  EXPECT_NEAR(set.truth->at({1, 7}).translation().x(), 0.14, 1e-9);
+  EXPECT_NEAR(set.truth->at({2, 9}).translation().y(), 1.0, 1e-9);
+  EXPECT_EQ(set.truth->count({2, 10}), 0u);
+  // Windows are trials for batch.
+  r = RunMrloc("batch " + Q(tmp / "run" / "windows" / "w_0000") + " " + Q(tmp / "run" / "windows" / "w_0001") + " --out " +
+               Q(tmp / "batch") + " --estimators dr --variants distance --bootstrap 0");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(tmp / "batch" / "runs" / "w_0001" / "distance" / "dr.csv"));
+}
+
+TEST(Mrclam, BadDatasets) {
+  TempDir tmp;
+  EXPECT_THROW(ImportMrclam(tmp.path(), tmp / "out", {}), InputError);  // no Robot1_Odometry.dat
+  fs::copy(test::TestData("mrclam_excerpt"), tmp / "ds");
+  test::WriteText(tmp / "ds" / "Robot1_Measurement.dat", "# x\n100.0 14 2.0\n");
+  try {
+    ImportMrclam(tmp / "ds", tmp / "out", {});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 2);
+    EXPECT_NE(std::string(e.what()).find("Robot1_Measurement.dat:2: expected 4 numbers"), std::string::npos) << e.what();
+  }
+  MrclamImportOptions bad;
+  bad.window = 0.1;
+  EXPECT_THROW(ImportMrclam(test::TestData("mrclam_excerpt"), tmp / "out", bad), UsageError);
+}
+
+}  // namespace
+}  // namespace mrloc
