@@ -1,6 +1,9 @@
 #include "pipeline/batch.h"
 
+#include <algorithm>
 #include <atomic>
+#include <map>
+#include <random>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -66,6 +69,7 @@ std::string AggregateBatch(const BatchRequest& request) {
   std::string md;
   int last_step = 0;
   std::vector<std::pair<std::string, std::vector<BootstrapStatistics::Row>>> groups;
+  std::map<std::pair<std::string, int>, std::vector<std::pair<double, double>>> per_robot;  // (final, mean) per trial
   for (const auto& v : request.variants) {
     for (const auto& e : request.estimators) {
       BootstrapStatistics stats(request.bootstrap, request.seed);
@@ -76,6 +80,19 @@ std::string AggregateBatch(const BatchRequest& request) {
         const std::vector<PoseError> errors =
             ComputeErrors(ReadPoseTable(request.trials[t] / "truth.csv"), ReadPoseTable(p));
         stats.AddTrial(t, errors);
+        // Per robot: the final step's position error and the mean over steps, for robots.csv.
+        std::map<int, std::pair<int, double>> last;
+        std::map<int, std::pair<double, int>> mean;
+        for (const PoseError& pe : errors) {
+          const double err = pe.e_t.norm();
+          const bool first = !last.count(pe.id.robot);
+          auto& l = last[pe.id.robot];
+          if (first || pe.id.k >= l.first) l = {pe.id.k, err};
+          mean[pe.id.robot].first += err;
+          mean[pe.id.robot].second += 1;
+        }
+        for (const auto& [robot, l] : last)
+          per_robot[{v + "/" + e, robot}].push_back({l.second, mean[robot].first / mean[robot].second});
       }
       const auto rows = stats.Rows();
       CsvLineWriter w(&summary);
@@ -111,6 +128,52 @@ std::string AggregateBatch(const BatchRequest& request) {
   WriteFileAtomic(request.out / "summary.md", md);
 
 
+  // robots.csv / robots.md: per robot, the mean over trials of the final and of the mean-over-steps
+  // position error, with percentile-bootstrap 95 % intervals over trials.
+  {
+    std::string csv = "variant,estimator,robot,n,final,final_lo,final_hi,mean,mean_lo,mean_hi\n";
+    std::string rmd = "Position error per robot over " + std::to_string(request.trials.size()) +
+                      " trials: final step and mean over steps, averaged over trials, 95% bootstrap intervals.\n\n"
+                      "| variant/estimator | robot | n | final [m] | mean [m] |\n|---|---:|---:|---:|---:|\n";
+    for (const auto& [key, vals] : per_robot) {
+      std::mt19937_64 rng(request.seed);  // the same resamples for every group: comparable intervals
+      const int n = static_cast<int>(vals.size());
+      auto avg = [&](const std::vector<int>& idx, bool final_error) {
+        double sum = 0;
+        for (int i : idx) sum += final_error ? vals[i].first : vals[i].second;
+        return sum / static_cast<double>(idx.size());
+      };
+      std::vector<int> all(n);
+      for (int i = 0; i < n; ++i) all[i] = i;
+      const double f = avg(all, true), m = avg(all, false);
+      double flo = f, fhi = f, mlo = m, mhi = m;
+      if (request.bootstrap > 0 && n > 1) {
+        std::vector<double> fs, ms;
+        std::uniform_int_distribution<int> pick(0, n - 1);
+        std::vector<int> idx(n);
+        for (int b = 0; b < request.bootstrap; ++b) {
+          for (int& i : idx) i = pick(rng);
+          fs.push_back(avg(idx, true));
+          ms.push_back(avg(idx, false));
+        }
+        std::sort(fs.begin(), fs.end());
+        std::sort(ms.begin(), ms.end());
+        const auto q = [](const std::vector<double>& x, double p) {
+          return x[std::min(x.size() - 1, static_cast<size_t>(p * static_cast<double>(x.size())))];
+        };
+        flo = q(fs, 0.025); fhi = q(fs, 0.975); mlo = q(ms, 0.025); mhi = q(ms, 0.975);
+      }
+      const auto slash = key.first.find('/');
+      CsvLineWriter w(&csv);
+      w.Str(key.first.substr(0, slash)).Str(key.first.substr(slash + 1)).Int(key.second).Int(n);
+      w.Double(f).Double(flo).Double(fhi).Double(m).Double(mlo).Double(mhi).End();
+      std::snprintf(buf, sizeof buf, "| %s | %d | %d | %.3f [%.3f, %.3f] | %.3f [%.3f, %.3f] |\n", key.first.c_str(),
+                    key.second, n, f, flo, fhi, m, mlo, mhi);
+      rmd += buf;
+    }
+    WriteFileAtomic(request.out / "robots.csv", csv);
+    WriteFileAtomic(request.out / "robots.md", rmd);
+  }
   // LaTeX: the same rows as summary.md.
   std::string tex = "% mrloc batch: robot " + std::to_string(request.table_robot) +
                     " position error, 95% bootstrap intervals in brackets\n"

@@ -235,9 +235,28 @@ TEST_F(ProcessTest, BatchOverRunsAndTables) {
     for (const char* e : {"dr", "drpgo"}) EXPECT_TRUE(fs::exists(out / "runs" / "trial_a" / v / (std::string(e) + ".csv"))) << v << e;
   EXPECT_TRUE(fs::exists(out / "sets" / "trial_b" / "truth.csv"));
   EXPECT_NE(r.out.find("| distance/drpgo | 10 | 2 |"), std::string::npos) << r.out;
-  for (const char* f : {"summary.csv", "summary.md", "summary.tex", "bias.png", "std.png", "trials.csv"})
+  for (const char* f : {"summary.csv", "summary.md", "summary.tex", "bias.png", "std.png", "trials.csv", "robots.csv", "robots.md"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   EXPECT_NE(ReadText(out / "summary.tex").find("\\begin{tabular}"), std::string::npos);
+  // Per robot: final and mean error, 2 trials each; dead reckoning's rows agree across variants.
+  CsvReader rb(out / "robots.csv", {"variant", "estimator", "robot", "n", "final", "final_lo", "final_hi", "mean", "mean_lo", "mean_hi"});
+  std::map<std::string, std::string> dr_rows;
+  int rows = 0;
+  while (rb.Next()) {
+    EXPECT_EQ(rb.Int(3), 2);
+    EXPECT_LE(rb.Double(5), rb.Double(4));
+    EXPECT_GE(rb.Double(6), rb.Double(4));
+    EXPECT_LE(rb.Double(7), rb.Double(4) + 1e-12);  // the mean over steps of a growing error is below its final value
+    if (rb.Str(1) == "dr") dr_rows[std::to_string(rb.Int(2))] += std::string(rb.Str(4)) + "," + std::string(rb.Str(5)) + ";";
+    ++rows;
+  }
+  EXPECT_EQ(rows, 5 * 2 * 2);  // 5 variants × 2 estimators × 2 robots
+  for (const auto& [robot, cells] : dr_rows) {
+    const std::string first = cells.substr(0, cells.find(';') + 1);
+    std::string same;
+    for (int i = 0; i < 5; ++i) same += first;
+    EXPECT_EQ(cells, same) << robot;
+  }
   // Tables again, for robot 2 at other steps, from the per-trial files alone.
   const std::string before = ReadText(out / "summary.csv");
   const auto t = RunMrloc("tables " + Q(out) + " --robot 2 --steps 0,5,10 --bootstrap 50");
