@@ -316,7 +316,7 @@ BatchReport RunBatch(const BatchRequest& original, const CommandIo& io) {
       progress.Update(++done);
     }
   };
-  int jobs = request.jobs > 0 ? request.jobs : static_cast<int>(std::thread::hardware_concurrency());
+  int jobs = WorkerThreads(request.jobs);
   jobs = std::max(1, std::min<int>(jobs, static_cast<int>(std::max<std::size_t>(1, todo.size()))));
   std::vector<std::thread> pool;
   for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);

@@ -1,5 +1,6 @@
 #include "pipeline/commands.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -7,6 +8,7 @@
 #include <memory>
 #include <ostream>
 #include <sstream>
+#include <thread>
 
 #include "datasets/io/csv.h"
 #include "datasets/io/measurement_io.h"
@@ -259,6 +261,10 @@ void WriteSimulateYaml(const SimulateRequest& request, const std::string& option
     << "seed: " << request.seed << "  # trial t uses TrialSeed(seed, t) (datasets/sim/seed.h)\n"
     << options_yaml;
   WriteFileAtomic(request.out / "simulate.yaml", y.str());
+}
+
+int WorkerThreads(int requested) {
+  return requested > 0 ? requested : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
 SimulateReport RunSimulate(const SimulateRequest& request, const CommandIo& io) {

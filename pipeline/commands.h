@@ -17,6 +17,9 @@ struct CommandIo {
   bool terminal = false;        // draw progress bars instead of lines
 };
 
+// Worker threads for parallel commands: `requested` if positive, else every core (at least 1).
+int WorkerThreads(int requested);
+
 // mrloc estimate MEAS_DIR --estimator NAME --out FILE.csv [--config FILE]
 struct EstimateRequest {
   std::filesystem::path meas_dir;

@@ -13,6 +13,7 @@
 
 #include "calib/camera_io.h"
 #include "datasets/io/csv.h"
+#include "datasets/io/measurement_io.h"
 #include "estimate/common/error.h"
 #include "pipeline/progress.h"
 
@@ -20,28 +21,6 @@ namespace mrloc {
 namespace fs = std::filesystem;
 namespace {
 
-struct ImageRow {
-  double t = 0;
-  std::string file;   // as written in images.csv
-  fs::path path;      // resolved
-  long line = 0;
-};
-
-std::vector<ImageRow> ReadImageList(const fs::path& csv) {
-  CsvReader r(csv, {"t", "file"});
-  std::vector<ImageRow> rows;
-  while (r.Next()) {
-    ImageRow row;
-    row.t = r.Double(0);
-    if (!std::isfinite(row.t)) throw InputError(csv, r.line(), "t must be finite");
-    row.file = std::string(r.Str(1));
-    if (row.file.empty()) throw InputError(csv, r.line(), "empty file name");
-    row.path = fs::path(row.file).is_absolute() ? fs::path(row.file) : csv.parent_path() / row.file;
-    row.line = r.line();
-    rows.push_back(row);
-  }
-  return rows;
-}
 
 // Reads an image as 8-bit grey; empty on failure with the reason in *why.
 cv::Mat LoadGrey(const fs::path& p, std::string* why) {
@@ -57,10 +36,6 @@ cv::Mat LoadGrey(const fs::path& p, std::string* why) {
   return im;
 }
 
-int Jobs(int requested) {
-  if (requested > 0) return requested;
-  return std::max(1u, std::thread::hardware_concurrency());
-}
 
 struct FramePose {
   TargetPose target;   // onboard
@@ -128,11 +103,6 @@ std::string Header(std::vector<std::string> names, const std::vector<std::string
   return CsvHeaderLine(v);
 }
 
-void Pose7(CsvLineWriter& w, const SE3& T) {
-  const Eigen::Quaterniond q = T.rotation().ToQuaternion();
-  w.Double(T.translation().x()).Double(T.translation().y()).Double(T.translation().z());
-  w.Double(q.w()).Double(q.x()).Double(q.y()).Double(q.z());
-}
 
 std::string Fixed(double v, int digits) {
   std::ostringstream os;
@@ -143,6 +113,22 @@ std::string Fixed(double v, int digits) {
 }
 
 }  // namespace
+
+std::vector<ImageListRow> ReadImageList(const fs::path& csv) {
+  CsvReader r(csv, {"t", "file"});
+  std::vector<ImageListRow> rows;
+  while (r.Next()) {
+    ImageListRow row;
+    row.t = r.Double(0);
+    if (!std::isfinite(row.t)) throw InputError(csv, r.line(), "t must be finite");
+    row.file = std::string(r.Str(1));
+    if (row.file.empty()) throw InputError(csv, r.line(), "empty file name");
+    row.path = fs::path(row.file).is_absolute() ? fs::path(row.file) : csv.parent_path() / row.file;
+    row.line = r.line();
+    rows.push_back(row);
+  }
+  return rows;
+}
 
 DetectReport RunDetect(const DetectRequest& req, const CommandIo& io) {
   const bool overhead_mode = req.overhead.has_value();
@@ -168,13 +154,13 @@ DetectReport RunDetect(const DetectRequest& req, const CommandIo& io) {
       throw InputError(req.targets, 0, "robot " + std::to_string(req.observer) + " has no T_body_cam (observer)");
     T_body_cam = rig->T_body_cam;
   }
-  const std::vector<ImageRow> rows = ReadImageList(req.images_csv);
+  const std::vector<ImageListRow> rows = ReadImageList(req.images_csv);
   const Undistorter und(camera);
   std::vector<int> robots;  // targets to look for
   for (const auto& [r, rig] : map.robots)
     if (overhead_mode ? r != 0 : (r != req.observer && r != 0)) robots.push_back(r);
 
-  const int jobs = static_cast<int>(std::min<long>(Jobs(req.jobs), std::max<long>(1, static_cast<long>(rows.size()))));
+  const int jobs = static_cast<int>(std::min<long>(WorkerThreads(req.jobs), std::max<long>(1, static_cast<long>(rows.size()))));
   std::vector<std::unique_ptr<AprilTagDetector>> detectors;
   for (int j = 0; j < jobs; ++j) detectors.push_back(std::make_unique<AprilTagDetector>(req.detector));
   std::vector<FrameResult> results(rows.size());
@@ -258,7 +244,7 @@ DetectReport RunDetect(const DetectRequest& req, const CommandIo& io) {
                                    CovarianceNames(axes6));
   std::map<std::pair<long, int>, bool> written;
   for (size_t i : order) {
-    const ImageRow& row = rows[i];
+    const ImageListRow& row = rows[i];
     FrameResult& fr = results[i];
     if (fr.status == "missing") {
       ++rep.missing;
@@ -305,7 +291,7 @@ DetectReport RunDetect(const DetectRequest& req, const CommandIo& io) {
           written[{k, p.robot}] = true;
           CsvLineWriter s(&steps);
           s.Int(k).Int(p.robot);
-          Pose7(s, p.T_world_body());
+          s.Str(FormatPoseCells(p.T_world_body()));
           s.End();
         }
       } else {
@@ -316,7 +302,7 @@ DetectReport RunDetect(const DetectRequest& req, const CommandIo& io) {
         amb += p.ambiguous;
         if (p.ambiguous) ++rep.ambiguous;
         w.Int(req.observer).Int(p.robot);
-        Pose7(w, rel.T_bi_bj);
+        w.Str(FormatPoseCells(rel.T_bi_bj));
         w.Double(p.rms_px).Int(static_cast<long>(p.tag_ids.size())).Int(p.ambiguous ? 1 : 0).Str(fp.resolution);
         if (p.has_alternative) w.Double(p.rms_alt_px); else w.Empty();
         AppendCovariance(w, rel.covariance);
@@ -326,7 +312,7 @@ DetectReport RunDetect(const DetectRequest& req, const CommandIo& io) {
           written[{k, p.robot}] = true;
           CsvLineWriter s(&steps);
           s.Int(k).Int(req.observer).Int(p.robot).Str("pose");
-          Pose7(s, rel.T_bi_bj);
+          s.Str(FormatPoseCells(rel.T_bi_bj));
           s.Empty();
           AppendCovariance(s, rel.covariance);
           s.End();

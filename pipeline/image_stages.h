@@ -16,6 +16,16 @@
 
 namespace mrloc {
 
+// One row of an image list (header t,file; files relative to the list's folder).
+struct ImageListRow {
+  double t = 0;
+  std::string file;             // as written
+  std::filesystem::path path;   // resolved
+  long line = 0;
+};
+// Reads an image list; malformed rows are InputError FILE:LINE. Files are not opened.
+std::vector<ImageListRow> ReadImageList(const std::filesystem::path& csv);
+
 // mrloc detect IMAGES.csv --camera CAM.yaml --targets TARGETS.yaml (--observer I | --overhead O.yaml) --out DIR
 struct DetectRequest {
   std::filesystem::path images_csv;           // header t,file; files relative to the CSV's folder

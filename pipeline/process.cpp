@@ -50,15 +50,7 @@ class Fingerprint {
   // An image list and every file it names.
   Fingerprint& ImageList(const fs::path& csv) {
     File(csv);
-    std::ifstream in(csv);
-    std::string line;
-    std::getline(in, line);
-    while (std::getline(in, line)) {
-      const auto c = line.find(',');
-      if (c == std::string::npos || line.empty() || line[0] == '#') continue;
-      const fs::path f(line.substr(c + 1));
-      File(f.is_absolute() ? f : csv.parent_path() / f);
-    }
+    for (const ImageListRow& row : ReadImageList(csv)) File(row.path);
     return *this;
   }
   std::string Hex() const {
@@ -111,7 +103,17 @@ SE3 Interpolate(const SE3& a, const SE3& b, double f) {
   return SE3(a.rotation() * SO3::Exp(f * w), (1 - f) * a.translation() + f * b.translation());
 }
 
-int Jobs(int j) { return j > 0 ? j : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
+// A stage's warnings, kept beside its outputs so that a cached stage reports them again.
+void SaveWarnings(const fs::path& stage, const std::vector<std::string>& warnings) {
+  std::string s;
+  for (const auto& w : warnings) s += w + "\n";
+  WriteFileAtomic(stage / "warnings.txt", s);
+}
+void LoadWarnings(const fs::path& stage, std::vector<std::string>* out) {
+  std::ifstream in(stage / "warnings.txt");
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) out->push_back(line);
+}
 
 }  // namespace
 
@@ -150,13 +152,8 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
     if (!run.targets.empty()) map = ReadTargetMap(run.Path(run.targets));
     auto check_images = [&](const std::string& camera_file, const std::string& images_csv) {
       const PinholeCamera cam = ReadCamera(run.Path(camera_file));
-      std::ifstream in(run.Path(images_csv));
-      std::string line;
-      std::getline(in, line);
-      while (std::getline(in, line)) {
-        const auto c = line.find(',');
-        if (c == std::string::npos || line.empty() || line[0] == '#') continue;
-        const fs::path f = run.Path(images_csv).parent_path() / line.substr(c + 1);
+      for (const ImageListRow& row : ReadImageList(run.Path(images_csv))) {
+        const fs::path& f = row.path;
         const cv::Mat im = cv::imread(f.string(), cv::IMREAD_GRAYSCALE);
         if (im.empty()) continue;  // the detect stage counts unreadable frames
         if (im.cols != cam.width || im.rows != cam.height)
@@ -257,18 +254,15 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
                              std::to_string(rows.size()) + " visual-odometry rows do not span a polling step within " +
                              FormatDouble(tol) + " s (not fused)");
       }
-      std::string w;
-      for (const auto& x : warnings) w += x + "\n";
-      WriteFileAtomic(dir / "warnings.txt", w);
+      SaveWarnings(dir, warnings);
       WriteFileAtomic(dir / "steps.txt", std::to_string(steps) + "\n");
       MarkDone(dir, fp.Hex());
     }
     {
       std::ifstream in(dir / "steps.txt");
       in >> steps;
-      std::ifstream w(dir / "warnings.txt");
-      for (std::string line; std::getline(w, line);) if (!line.empty()) rep.warnings.push_back(line);
     }
+    LoadWarnings(dir, &rep.warnings);
     upstream.Add(read_fp(dir));
     stage_done("odometry", cached, timer);
   }
@@ -300,13 +294,12 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
       const TargetMap map = ReadTargetMap(d.targets);
       d.detector.family = map.family;
       const DetectReport dr = RunDetect(d, io);  // its progress bar or lines
-      std::string w;
-      for (const auto& x : dr.warnings) w += "robot " + std::to_string(r.id) + " camera: " + x + "\n";
-      WriteFileAtomic(dir / "warnings.txt", w);
+      std::vector<std::string> warnings;
+      for (const auto& x : dr.warnings) warnings.push_back("robot " + std::to_string(r.id) + " camera: " + x);
+      SaveWarnings(dir, warnings);
       MarkDone(dir, fp.Hex());
     }
-    std::ifstream w(dir / "warnings.txt");
-    for (std::string line; std::getline(w, line);) if (!line.empty()) rep.warnings.push_back(line);
+    LoadWarnings(dir, &rep.warnings);
     upstream.Add(read_fp(dir));
     stage_done("detect robot " + std::to_string(r.id), cached, timer);
   }
@@ -389,11 +382,10 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
         for (const auto& [key, row] : rows) csv += row;
         WriteFileAtomic(dir / "truth.csv", csv);
       }
-      WriteFileAtomic(dir / "warnings.txt", warnings);
+      WriteFileAtomic(dir / "warnings.txt", warnings);  // one line each, as SaveWarnings
       MarkDone(dir, fp.Hex());
     }
-    std::ifstream w(dir / "warnings.txt");
-    for (std::string line; std::getline(w, line);) if (!line.empty()) rep.warnings.push_back(line);
+    LoadWarnings(dir, &rep.warnings);
     upstream.Add(read_fp(dir));
     stage_done("ground truth (" + run.truth_source + ")", cached, timer);
   }
@@ -409,8 +401,7 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
     set = ReadMeasurementSet(rep.measurements);
     rep.inter_robot_rows = static_cast<long>(set.inter_robot.size());
     rep.truth_rows = set.truth ? static_cast<long>(set.truth->size()) : 0;
-    std::ifstream w(mdir / "warnings.txt");
-    for (std::string line; std::getline(w, line);) if (!line.empty()) rep.warnings.push_back(line);
+    LoadWarnings(mdir, &rep.warnings);
     stage_done("measurement set and projections", true, timer);
   } else {
     Timer timer;
@@ -498,9 +489,7 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
     WriteMeasurementSetAtomic(rep.measurements, set);
     for (const auto& v : req.variants)
       if (v != "pose") WriteMeasurementSetAtomic(mdir / v, OnlyType(set, *ParseMeasurementType(v)));
-    std::string w;
-    for (size_t i = warnings_before; i < rep.warnings.size(); ++i) w += rep.warnings[i] + "\n";
-    WriteFileAtomic(mdir / "warnings.txt", w);
+    SaveWarnings(mdir, {rep.warnings.begin() + static_cast<long>(warnings_before), rep.warnings.end()});
     MarkDone(mdir, upstream.Hex());
     stage_done("measurement set and projections", false, timer);
   }
@@ -560,7 +549,7 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
         }
       };
       std::vector<std::thread> threads;
-      const int jobs = std::min<int>(Jobs(req.jobs), static_cast<int>(tasks.size()));
+      const int jobs = std::min<int>(WorkerThreads(req.jobs), static_cast<int>(tasks.size()));
       for (int j = 1; j < jobs; ++j) threads.emplace_back(work);
       work();
       for (auto& th : threads) th.join();
