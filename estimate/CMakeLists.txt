@@ -4,8 +4,10 @@ add_library(mrloc_estimate
   estimator.cpp
   estimators/dr.cpp
   estimators/drpgo.cpp
+  estimators/local_graph.cpp
   estimators/rpgo.cpp
   graph/cost.cpp
+  graph/gate.cpp
   graph/graph.cpp
   graph/measurement.cpp
   graph/measurement_set.cpp

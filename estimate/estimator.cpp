@@ -1,6 +1,7 @@
 #include "estimate/estimator.h"
 
 #include "estimate/common/check.h"
+#include "estimate/common/error.h"
 
 namespace mrloc {
 
@@ -16,6 +17,8 @@ std::string_view ToString(Termination t) {
 
 RunResult RunEstimator(Estimator& estimator, const MeasurementSet& set,
                        const StepProgress& progress) {
+  if (!set.landmark_rows.empty() && !estimator.UsesLandmarks())
+    throw UsageError(estimator.Name() + " does not use landmark sightings; run it without --landmarks");
   RunResult result;
   const auto steps = set.RowsByStep();
   const int K = static_cast<int>(steps.size()) - 1;

@@ -44,7 +44,8 @@ struct CommStats {
   long numbers = 0;  // doubles carried (a pose is 6 numbers, etc.)
 };
 
-// Measurements of step k. inter_time is empty at k = 0.
+// Measurements of step k. inter_time is empty at k = 0. rows.landmark holds the landmark
+// sightings of step k when the run uses landmarks (`--landmarks`), else it is empty.
 struct StepInput {
   int k = 0;
   StepRows rows;
@@ -54,6 +55,7 @@ struct StepOutput {
   std::map<int, SE3> T_0i;            // robot → estimate of T_0i(k) as known at k
   std::vector<SolveSummary> solves;   // zero or more solves this step
   std::map<int, CommStats> sent;      // robot → what it sent this step (distributed only)
+  long landmarks_gated = 0;           // landmark sightings left out by an outlier gate
 };
 
 class Estimator {
@@ -61,6 +63,9 @@ class Estimator {
   virtual ~Estimator() = default;
   // The name used by `mrloc estimate --estimator`.
   virtual std::string Name() const = 0;
+  // Whether Step() uses landmark sightings (edges to grounded nodes of known value, Sec. 8).
+  // RunEstimator refuses a set with landmark rows for an estimator that would ignore them.
+  virtual bool UsesLandmarks() const { return false; }
   // Starts a run from the k = 0 priors (initial.csv, Assumption 1).
   virtual void Reset(const std::map<int, SE3>& initial) = 0;
   // Consumes step k (called for k = 0, 1, ... in order, after Reset).
@@ -79,7 +84,8 @@ struct RunResult {
 // Called after each step with (k, K); may be empty.
 using StepProgress = std::function<void(int k, int last_step)>;
 
-// Runs `estimator` over every step of `set`. CHECKs that each step returns every robot.
+// Runs `estimator` over every step of `set`. CHECKs that each step returns every robot. A set
+// with landmark rows for an estimator that does not use them is a UsageError.
 RunResult RunEstimator(Estimator& estimator, const MeasurementSet& set,
                        const StepProgress& progress = {});
 

@@ -47,14 +47,43 @@ MeasurementSet OnlyType(MeasurementSet set, MeasurementType type) {
   return set;
 }
 
+bool VariantUsesLandmarks(const std::string& variant) {
+  return variant == "landmarks" || variant.ends_with("+landmarks");
+}
+
+void CheckVariant(const std::string& variant, const std::string& command) {
+  std::string base = variant;
+  if (base.ends_with("+landmarks")) base.resize(base.size() - std::string_view("+landmarks").size());
+  if (base == "landmarks" || (base == "as-is" && command == "batch") || ParseMeasurementType(base)) return;
+  throw UsageError(command + ": variant must be " + (command == "batch" ? "as-is, " : "") +
+                   "pose, orientation, position, bearing or distance, optionally with +landmarks, or "
+                   "landmarks, not '" + variant + "'");
+}
+
+MeasurementSet ApplyVariant(MeasurementSet set, const std::string& variant) {
+  const bool landmarks = VariantUsesLandmarks(variant);
+  std::string base = variant;
+  if (base.ends_with("+landmarks")) base.resize(base.size() - std::string_view("+landmarks").size());
+  if (landmarks && set.landmarks.empty())
+    throw InputError(set.source / "landmarks.csv", 0, "variant " + variant + " needs the landmark map (formats.md §2)");
+  if (!landmarks) set.landmark_rows.clear();
+  if (base == "landmarks") {
+    set.inter_robot.clear();
+  } else if (base != "as-is") {
+    const MeasurementType type = *ParseMeasurementType(base);
+    set = OnlyType(std::move(set), type);
+    // Landmark rows of the same type, so that a sighting recorded as several types (MR.CLAM:
+    // distance, bearing and position) counts once; a landmark has no pose or orientation.
+    if (IsPointType(type))
+      std::erase_if(set.landmark_rows, [&](const LandmarkRow& r) { return TypeOf(r.z) != type; });
+  }
+  return set;
+}
+
 namespace {
 
-// Variant T: pose rows projected to T, then only rows of type T (a set that mixes types, such as
-// an MR.CLAM import, is compared type by type). "as-is": the set unchanged.
 MeasurementSet Variant(const fs::path& dir, const std::string& variant) {
-  MeasurementSet set = ReadMeasurementSet(dir);
-  if (variant == "as-is") return set;
-  return OnlyType(std::move(set), *ParseMeasurementType(variant));
+  return ApplyVariant(ReadMeasurementSet(dir), variant);
 }
 
 std::string Cell(double v) { return std::isfinite(v) ? FormatDouble(v) : ""; }
@@ -193,10 +222,14 @@ std::string AggregateBatch(const BatchRequest& request) {
   // Fig. 14 style: bias and std of the robot's position error against time, one line per group.
   for (const std::string metric : {"bias", "std"}) {
     std::vector<PlotSeries> series;
+    bool drawn_dr = false;
     for (const auto& [name, rows] : groups) {
-      // Dead reckoning ignores inter-robot measurements: draw it once, as "dr".
-      const bool is_dr = name.size() > 3 && name.compare(name.size() - 3, 3, "/dr") == 0;
-      if (is_dr && name != groups.front().first && name.rfind(request.variants.front() + "/", 0) != 0) continue;
+      // Dead reckoning ignores inter-robot measurements: draw it once, as "dr" (with landmarks it
+      // is another estimate, drawn per landmark variant).
+      const bool is_dr = name.size() > 3 && name.compare(name.size() - 3, 3, "/dr") == 0 &&
+                         !VariantUsesLandmarks(name.substr(0, name.size() - 3));
+      if (is_dr && drawn_dr) continue;
+      drawn_dr = drawn_dr || is_dr;
       PlotSeries ps;
       ps.label = is_dr && request.variants.size() > 1 ? "dr" : name;
       for (const auto& r : rows) {
@@ -257,11 +290,7 @@ BatchReport RunBatch(const BatchRequest& original, const CommandIo& io) {
     else request.variants = {"as-is"};
   }
   if (request.estimators.empty()) throw UsageError("batch: no estimators given");
-  for (const std::string& v : request.variants) {
-    if (v != "as-is" && !ParseMeasurementType(v)) {
-      throw UsageError("batch: variant must be as-is, pose, orientation, position, bearing or distance, not '" + v + "'");
-    }
-  }
+  for (const std::string& v : request.variants) CheckVariant(v, "batch");
   std::set<std::string> names;
   for (const fs::path& t : request.trials) {
     if (!names.insert(t.filename().string()).second) {

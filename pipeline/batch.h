@@ -3,7 +3,9 @@
 //
 // Each (trial, variant, estimator) run writes OUT/runs/TRIAL/VARIANT/ESTIMATOR.csv atomically;
 // a rerun after an interrupt skips the runs whose file exists, so no run is lost or repeated.
-// A variant is the measurement set as given ("as-is") or its projection to a measurement type.
+// A variant is the measurement set as given ("as-is") or its projection to a measurement type,
+// with or without its landmark sightings ("position+landmarks"; "landmarks" alone: landmark
+// sightings and no inter-robot rows). Without "+landmarks" the landmark rows are dropped.
 // A failed run is reported (OUT/failures.csv, stderr) and the others go on. The aggregation is
 // a second pass over the files, one group at a time, so memory does not grow with the trials.
 #pragma once
@@ -25,8 +27,9 @@ struct BatchRequest {
   std::vector<std::filesystem::path> trials;
   std::filesystem::path out;
   std::vector<std::string> estimators{"dr", "drpgo"};
-  // as-is | pose | orientation | position | bearing | distance; empty = as-is for measurement
-  // sets, and pose plus the four projections when the trials are recorded runs
+  // as-is | pose | orientation | position | bearing | distance, each optionally +landmarks, or
+  // landmarks; empty = as-is for measurement sets, and pose plus the four projections when the
+  // trials are recorded runs
   std::vector<std::string> variants;
   std::optional<std::filesystem::path> config; // estimator options
   int jobs = 0;                                // worker threads; 0 = every core
@@ -49,6 +52,16 @@ BatchReport RunBatch(const BatchRequest& request, const CommandIo& io);
 // The inter-robot rows of one type: pose rows projected to it (Knuth & Barooah Sec. 6), rows of
 // other types dropped. Batch and process variants are this; `mrloc project` keeps other rows.
 MeasurementSet OnlyType(MeasurementSet set, MeasurementType type);
+
+// Variants (batch, process): TYPE, TYPE+landmarks, landmarks, and for batch as-is(+landmarks).
+bool VariantUsesLandmarks(const std::string& variant);
+// UsageError for an unknown variant; `command` is "batch" or "process".
+void CheckVariant(const std::string& variant, const std::string& command);
+// The set a variant runs on: TYPE keeps the inter-robot rows of TYPE (pose rows projected) and no
+// landmark rows; TYPE+landmarks adds the landmark rows of TYPE (all of them for pose and
+// orientation, which a point cannot give); landmarks keeps every landmark row and no inter-robot
+// row. A landmark variant of a set without landmarks.csv is an InputError.
+MeasurementSet ApplyVariant(MeasurementSet set, const std::string& variant);
 
 // mrloc tables DIR: regenerates summary.csv/md/tex and bias.png/std.png of a batch directory from
 // its per-trial results (DIR/trials.csv, DIR/runs/...), e.g. with other steps or another robot.

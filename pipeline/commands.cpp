@@ -57,7 +57,10 @@ fs::path BesidePath(const fs::path& out, const std::string& suffix) {
 
 EstimateReport RunEstimate(const EstimateRequest& request, const CommandIo& io) {
   ConfiguredEstimator configured = MakeEstimator(request.estimator, request.config);
-  const MeasurementSet set = ReadMeasurementSet(request.meas_dir);
+  MeasurementSet set = ReadMeasurementSet(request.meas_dir);
+  if (request.landmarks && set.landmarks.empty())
+    throw InputError(request.meas_dir / "landmarks.csv", 0, "missing: --landmarks needs the landmark map (formats.md §2)");
+  if (!request.landmarks) set.landmark_rows.clear();
   EstimateReport report;
   report.robots = static_cast<int>(set.initial.size());
   report.steps = set.LastStep() + 1;
@@ -74,12 +77,13 @@ EstimateReport RunEstimate(const EstimateRequest& request, const CommandIo& io) 
   if (result.smoothed) WritePoseTable(BesidePath(request.out, "smoothed.csv"), *result.smoothed);
 
   // Solve and channel totals; per-step channel counts go to .comm.csv.
-  long solves = 0, iterations = 0, messages = 0, numbers = 0;
+  long solves = 0, iterations = 0, messages = 0, numbers = 0, gated = 0;
   double max_gradient = 0, max_numbers_per_message = 0;
   std::map<std::string_view, long> terminations;
   bool any_comm = false;
   for (const StepOutput& s : result.steps) {
     solves += static_cast<long>(s.solves.size());
+    gated += s.landmarks_gated;
     for (const SolveSummary& ss : s.solves) {
       iterations += ss.iterations;
       ++terminations[ToString(ss.termination)];
@@ -118,6 +122,9 @@ EstimateReport RunEstimate(const EstimateRequest& request, const CommandIo& io) 
   y << "robots: " << report.robots << "\n"
     << "steps: " << report.steps << "\n"
     << "inter_robot_rows: " << set.inter_robot.size() << "\n"
+    << "landmarks: " << (request.landmarks ? "true" : "false") << "\n"
+    << "landmark_rows: " << set.landmark_rows.size() << "\n"
+    << "landmark_rows_gated: " << gated << "\n"
     << "wall_time_s: " << FormatDouble(report.seconds) << "\n"
     << "solves: " << solves << "\n"
     << "iterations: " << iterations << "\n"
@@ -155,7 +162,7 @@ ProjectReport RunProject(const ProjectRequest& request) {
   }
   fs::create_directories(request.out);
   // The other files are copied byte for byte (interfaces.md §4).
-  for (const char* name : {"initial.csv", "inter_time.csv", "truth.csv", "meta.yaml"}) {
+  for (const char* name : {"initial.csv", "inter_time.csv", "truth.csv", "meta.yaml", "landmarks.csv", "inter_landmark.csv"}) {
     const fs::path src = request.meas_dir / name;
     std::error_code ec;
     if (fs::exists(src, ec)) WriteFileAtomic(request.out / name, ReadFileToString(src));

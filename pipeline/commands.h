@@ -20,12 +20,13 @@ struct CommandIo {
 // Worker threads for parallel commands: `requested` if positive, else every core (at least 1).
 int WorkerThreads(int requested);
 
-// mrloc estimate MEAS_DIR --estimator NAME --out FILE.csv [--config FILE]
+// mrloc estimate MEAS_DIR --estimator NAME --out FILE.csv [--config FILE] [--landmarks]
 struct EstimateRequest {
   std::filesystem::path meas_dir;
   std::string estimator;
   std::filesystem::path out;
   std::optional<std::filesystem::path> config;
+  bool landmarks = false;  // use the set's landmark sightings (formats.md §2); else they are dropped
 };
 struct EstimateReport {
   int robots = 0;

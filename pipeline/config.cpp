@@ -51,8 +51,21 @@ void Visit(SimOptions& o, V& v) {
   v("initial_trans_sigma", o.initial_trans_sigma);
 }
 
+// Algorithm 1 on a robot's local graph (drpgo; dr with landmarks).
 template <typename V>
-void Visit(DeadReckoningOptions&, V&) {}
+void VisitDescent(GradientDescentOptions& o, V& v) {
+  v("epsilon", o.epsilon);
+  v("max_iterations", o.max_iterations);
+  v("alpha", o.alpha);
+  v("beta", o.beta);
+  v("sigma", o.sigma);
+}
+
+template <typename V>
+void Visit(DeadReckoningOptions& o, V& v) {
+  VisitDescent(o.descent, v);
+  v("landmark_gate", o.landmark_gate);
+}
 
 template <typename V>
 void Visit(RecordedRunOptions& o, V& v) {
@@ -96,6 +109,8 @@ void VisitRun(RunConfig& o, V& v) {
   v("tolerance", o.tolerance);
   v("targets", o.targets);
   v("relative", o.relative);
+  v("landmarks", o.landmarks);
+  v("landmark_relative", o.landmark_relative);
 }
 template <typename V>
 void VisitTruth(RunConfig& o, V& v) {
@@ -148,15 +163,13 @@ void Visit(RpgoOptions& o, V& v) {
   v("alpha", o.descent.alpha);
   v("beta", o.descent.beta);
   v("sigma", o.descent.sigma);
+  v("landmark_gate", o.landmark_gate);
 }
 
 template <typename V>
 void Visit(DrpgoOptions& o, V& v) {
-  v("epsilon", o.descent.epsilon);
-  v("max_iterations", o.descent.max_iterations);
-  v("alpha", o.descent.alpha);
-  v("beta", o.descent.beta);
-  v("sigma", o.descent.sigma);
+  VisitDescent(o.descent, v);
+  v("landmark_gate", o.landmark_gate);
 }
 
 template <typename T>
@@ -479,6 +492,10 @@ RunConfig LoadRunConfig(const fs::path& run_dir) {
   if (any_images && run.targets.empty()) throw InputError(file, 0, "run.targets (the target map) is needed with images");
   need("run.targets", run.targets);
   need("run.relative", run.relative);
+  need("run.landmarks", run.landmarks);
+  need("run.landmark_relative", run.landmark_relative);
+  if (!run.landmark_relative.empty() && run.landmarks.empty())
+    throw InputError(file, 0, "run.landmark_relative needs run.landmarks (the landmark map)");
   return run;
 }
 

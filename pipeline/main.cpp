@@ -46,6 +46,9 @@ int Main(int argc, char** argv) {
   c_est->add_option("--estimator", est.estimator, "estimator name:" + EstimatorList())->required();
   c_est->add_option("--out", est.out, "estimates CSV to write")->required();
   c_est->add_option("--config", est_config, "YAML file; section NAME overrides the options");
+  c_est->add_flag("--landmarks", est.landmarks,
+                  "use the set's landmark sightings (landmarks.csv, inter_landmark.csv) as edges to "
+                  "grounded nodes of known position (dr, drpgo, rpgo)");
 
   ProjectRequest proj;
   auto* c_proj = app.add_subcommand(
@@ -90,7 +93,8 @@ int Main(int argc, char** argv) {
   c_batch->add_option("--estimators", batch.estimators, "estimators to run (default dr,drpgo)")->delimiter(',');
   c_batch->add_option("--variants", batch.variants,
                       "as-is (default for measurement sets), or pose/orientation/position/bearing/distance "
-                      "(default for recorded runs: all five)")
+                      "(default for recorded runs: all five); +landmarks adds the landmark sightings "
+                      "(e.g. position+landmarks), and landmarks alone uses no inter-robot rows")
       ->delimiter(',');
   c_batch->add_option("--config", batch_config, "YAML file with estimator sections");
   c_batch->add_option("--jobs", batch.jobs, "worker threads (default: every core)")->check(CLI::NonNegativeNumber);
@@ -166,7 +170,8 @@ int Main(int argc, char** argv) {
   c_process->add_option("--out", proc.out, "output directory")->required();
   c_process->add_option("--estimators", proc.estimators, "estimators (default dr,drpgo,rpgo)")->delimiter(',');
   c_process->add_option("--variants", proc.variants,
-                        "measurement types (default pose,orientation,position,bearing,distance)")->delimiter(',');
+                        "measurement types (default pose,orientation,position,bearing,distance); "
+                        "TYPE+landmarks or landmarks to use the landmark sightings")->delimiter(',');
   c_process->add_option("--config", proc_config, "YAML file with estimator sections");
   c_process->add_option("--jobs", proc.jobs, "worker threads (default: every core)")->check(CLI::NonNegativeNumber);
   c_process->add_flag("--force", proc.force, "rerun every stage, ignoring the cache");

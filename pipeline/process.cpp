@@ -119,9 +119,7 @@ void LoadWarnings(const fs::path& stage, std::vector<std::string>* out) {
 
 ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
   const RunConfig run = LoadRunConfig(req.run_dir);
-  for (const auto& v : req.variants)
-    if (v != "pose" && v != "orientation" && v != "position" && v != "bearing" && v != "distance")
-      throw UsageError("process: unknown variant '" + v + "' (pose, orientation, position, bearing, distance)");
+  for (const auto& v : req.variants) CheckVariant(v, "process");
   for (const auto& e : req.estimators) (void)MakeEstimator(e, req.config);  // validates names and config
   std::ostream& log = io.log ? *io.log : std::cerr;
   const bool talk = io.log != nullptr;
@@ -136,7 +134,7 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
   };
   const double tol = run.Tolerance();
   Fingerprint upstream;  // of every stage feeding the measurement set
-  upstream.Add("measurements v1").Add(options_fp);
+  upstream.Add("measurements v2").Add(options_fp);
   for (const auto& v : req.variants) upstream.Add(v);
   auto read_fp = [](const fs::path& stage) {
     std::ifstream in(stage / ".fingerprint");
@@ -392,6 +390,8 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
 
   // 4. Assemble the measurement set (and 5. its projections), unless nothing upstream changed.
   if (!run.relative.empty()) upstream.File(run.Path(run.relative));
+  if (!run.landmarks.empty()) upstream.File(run.Path(run.landmarks));
+  if (!run.landmark_relative.empty()) upstream.File(run.Path(run.landmark_relative));
   MeasurementSet set;
   rep.measurements = req.out / "measurements" / "pose";
   const fs::path mdir = req.out / "measurements";
@@ -400,6 +400,7 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
     Timer timer;
     set = ReadMeasurementSet(rep.measurements);
     rep.inter_robot_rows = static_cast<long>(set.inter_robot.size());
+    rep.landmark_rows = static_cast<long>(set.landmark_rows.size());
     rep.truth_rows = set.truth ? static_cast<long>(set.truth->size()) : 0;
     LoadWarnings(mdir, &rep.warnings);
     stage_done("measurement set and projections", true, timer);
@@ -422,20 +423,19 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
         set.inter_robot.push_back({k, r.Int(1), r.Int(2), PoseMeasurement{ReadPose(r, 4)}, r.line()});
       }
     }
-    long unassociated = 0, unknown_robot = 0, outside = 0;
     std::set<int> ids;
     for (const auto& rc : run.robots) ids.insert(rc.id);
-    if (!run.relative.empty()) {
-      const fs::path file = run.Path(run.relative);
-      CsvReader r(file, {"t", "observer", "target", "type", "x", "y", "z", "qw", "qx", "qy", "qz", "d"});
+    // relative.csv and landmark_relative.csv: rows at times, associated with steps (run-format.md).
+    // `each(file, row, k, observer, other, z)` receives every associated row.
+    auto read_timed = [&](const std::string& rel, const char* other_column, const auto& each) {
+      const fs::path file = run.Path(rel);
+      CsvReader r(file, {"t", "observer", other_column, "type", "x", "y", "z", "qw", "qx", "qy", "qz", "d"});
+      long unassociated = 0, unknown_robot = 0, outside = 0;
       while (r.Next()) {
         const double t = r.Double(0);
         const long k = std::lround((t - run.t0) / run.dt);
         if (t < run.t0 - tol || t > run.t0 + K * run.dt + tol) { ++outside; continue; }  // another window's
         if (k < 0 || k > K || std::abs(t - run.t0 - static_cast<double>(k) * run.dt) > tol) { ++unassociated; continue; }
-        const int i = r.Int(1), j = r.Int(2);
-        if (!ids.count(i) || !ids.count(j)) { ++unknown_robot; continue; }
-        if (i == j) throw InputError(file, r.line(), "observer and target are the same robot");
         const auto type = ParseMeasurementType(r.Str(3));
         if (!type) throw InputError(file, r.line(), "unknown type '" + std::string(r.Str(3)) + "'");
         Measurement z;
@@ -450,15 +450,43 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
             break;
           case MeasurementType::kDistance: z = DistanceMeasurement{r.Double(11)}; break;
         }
-        set.inter_robot.push_back({static_cast<int>(k), i, j, z, r.line()});
+        if (!ids.count(r.Int(1))) { ++unknown_robot; continue; }
+        if (!each(file, r, static_cast<int>(k), r.Int(1), r.Int(2), z)) ++unknown_robot;
       }
       if (unassociated)
-        rep.warnings.push_back(run.relative + ": " + std::to_string(unassociated) + " measurement(s) more than " +
+        rep.warnings.push_back(rel + ": " + std::to_string(unassociated) + " measurement(s) more than " +
                                FormatDouble(tol) + " s from a step (dropped, counted)");
       if (talk && outside)
-        log << "mrloc process: " << outside << " measurement(s) of " << run.relative << " outside this run's time span\n";
+        log << "mrloc process: " << outside << " measurement(s) of " << rel << " outside this run's time span\n";
       if (unknown_robot)
-        rep.warnings.push_back(run.relative + ": " + std::to_string(unknown_robot) + " measurement(s) of robots not in run.yaml");
+        rep.warnings.push_back(rel + ": " + std::to_string(unknown_robot) + " measurement(s) of robots or landmarks not in the run");
+    };
+    if (!run.relative.empty()) {
+      read_timed(run.relative, "target", [&](const fs::path& file, const CsvReader& r, int k, int i, int j, const Measurement& z) {
+        if (!ids.count(j)) return false;
+        if (i == j) throw InputError(file, r.line(), "observer and target are the same robot");
+        set.inter_robot.push_back({k, i, j, z, r.line()});
+        return true;
+      });
+    }
+    if (!run.landmarks.empty()) {
+      CsvReader r(run.Path(run.landmarks), {"landmark", "x", "y", "z"});
+      while (r.Next())
+        if (!set.landmarks.emplace(r.Int(0), Vec3(r.Double(1), r.Double(2), r.Double(3))).second)
+          throw InputError(run.Path(run.landmarks), r.line(), "duplicate landmark " + std::to_string(r.Int(0)));
+    }
+    if (!run.landmark_relative.empty()) {
+      read_timed(run.landmark_relative, "landmark",
+                 [&](const fs::path& file, const CsvReader& r, int k, int i, int l, const Measurement& z) {
+                   const auto it = set.landmarks.find(l);
+                   if (it == set.landmarks.end()) return false;
+                   if (!IsPointType(TypeOf(z)))
+                     throw InputError(file, r.line(), "a landmark is a point: position, bearing or distance only");
+                   set.landmark_rows.push_back({k, i, l, it->second, z, r.line()});
+                   return true;
+                 });
+      std::stable_sort(set.landmark_rows.begin(), set.landmark_rows.end(),
+                       [](const LandmarkRow& a, const LandmarkRow& b) { return a.k < b.k; });
     }
     std::stable_sort(set.inter_robot.begin(), set.inter_robot.end(),
                      [](const InterRobotRow& a, const InterRobotRow& b) { return a.k < b.k; });
@@ -485,10 +513,11 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
          << "\nsource: " << run.dir.string() << "\n";
     set.meta_yaml = meta.str();
     rep.inter_robot_rows = static_cast<long>(set.inter_robot.size());
+    rep.landmark_rows = static_cast<long>(set.landmark_rows.size());
     fs::create_directories(mdir);
     WriteMeasurementSetAtomic(rep.measurements, set);
     for (const auto& v : req.variants)
-      if (v != "pose") WriteMeasurementSetAtomic(mdir / v, OnlyType(set, *ParseMeasurementType(v)));
+      if (v != "pose") WriteMeasurementSetAtomic(mdir / v, ApplyVariant(set, v));
     SaveWarnings(mdir, {rep.warnings.begin() + static_cast<long>(warnings_before), rep.warnings.end()});
     MarkDone(mdir, upstream.Hex());
     stage_done("measurement set and projections", false, timer);
@@ -506,17 +535,18 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
   }
   if (!req.estimate) return rep;
 
-  // 6. Estimators: dr once (it ignores inter-robot measurements), the others on every variant.
+  // 6. Estimators: dr once (it ignores inter-robot measurements) and on every landmark variant,
+  // the others on every variant.
   struct Task {
     std::string variant, estimator;
     fs::path out;
   };
   std::vector<Task> tasks;
-  for (const auto& e : req.estimators)
-    for (const auto& v : req.variants) {
-      if (e == "dr" && v != req.variants.front()) continue;
-      tasks.push_back({e == "dr" ? std::string("-") : v, e, req.out / "estimates" / (e == "dr" ? "dr.csv" : v + "_" + e + ".csv")});
-    }
+  for (const auto& e : req.estimators) {
+    if (e == "dr") tasks.push_back({"-", e, req.out / "estimates" / "dr.csv"});
+    for (const auto& v : req.variants)
+      if (e != "dr" || VariantUsesLandmarks(v)) tasks.push_back({v, e, req.out / "estimates" / (v + "_" + e + ".csv")});
+  }
   {
     Timer timer;
     const fs::path dir = req.out / "estimates";
@@ -541,6 +571,7 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
             er.estimator = t.estimator;
             er.out = t.out;
             er.config = req.config;
+            er.landmarks = VariantUsesLandmarks(t.variant);
             RunEstimate(er, CommandIo{nullptr, false});
           } catch (...) {
             std::lock_guard<std::mutex> lock(mu);
@@ -608,7 +639,7 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
       md << "\n";
       if (t.estimator == "dr" || t.estimator == "drpgo") {
         PlotSeries s;
-        s.label = t.estimator == "dr" ? "dead reckoning" : "drpgo, " + t.variant;
+        s.label = t.variant == "-" ? "dead reckoning" : t.estimator + ", " + t.variant;
         for (int k = 0; k <= K; ++k) {
           const auto it = est.find(PoseId{req.plot_robot, k});
           if (it == est.end()) continue;
@@ -629,6 +660,7 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
     report << "# mrloc process: " << run.name << "\n\n"
            << "Run `" << req.run_dir.string() << "`: " << run.robots.size() << " robots, " << steps << " steps of "
            << FormatDouble(run.dt) << " s, " << rep.inter_robot_rows << " inter-robot measurements, "
+           << (rep.landmark_rows ? std::to_string(rep.landmark_rows) + " landmark measurements, " : std::string())
            << rep.truth_rows << " ground-truth poses (" << run.truth_source << ").\n\n"
            << "Position errors against ground truth (final step and mean over steps):\n\n"
            << rep.markdown << "\n![paths of robot " << req.plot_robot << "](paths.png)\n\n";

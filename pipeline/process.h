@@ -38,6 +38,7 @@ struct ProcessReport {
   int robots = 0;
   int steps = 0;                      // K + 1
   long inter_robot_rows = 0;
+  long landmark_rows = 0;             // landmark sightings in the measurement set (all types)
   long truth_rows = 0;
   std::filesystem::path measurements; // OUT/measurements/pose
   std::string markdown;               // the report's error table

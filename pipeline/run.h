@@ -31,6 +31,8 @@ struct RunConfig {
   double tolerance = -1;              // step association, s; < 0 = dt/4
   std::string targets;                // the target map (required if any images are used)
   std::string relative;               // precomputed inter-robot measurements (optional)
+  std::string landmarks;              // landmark map landmark,x,y,z in the world frame (optional)
+  std::string landmark_relative;      // landmark sightings, as relative.csv with `landmark` (optional)
   std::string truth_source = "file";  // overhead | file
   std::string truth_camera, truth_pose, truth_images;  // overhead: camera, pose file, images.csv
   std::string truth_file;             // file: t,robot,x,y,z,qw,qx,qy,qz or t,robot,x,y,heading

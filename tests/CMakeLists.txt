@@ -16,7 +16,8 @@ endfunction()
 
 mrloc_test(test_lie lie/test_lie.cpp)
 mrloc_test(test_estimate estimate/test_graph.cpp estimate/test_dr.cpp estimate/test_project.cpp
-           estimate/test_cost.cpp estimate/test_solvers.cpp estimate/test_rpgo_drpgo.cpp)
+           estimate/test_cost.cpp estimate/test_solvers.cpp estimate/test_rpgo_drpgo.cpp
+           estimate/test_landmarks.cpp)
 mrloc_test(test_datasets datasets/test_measurement_io.cpp datasets/test_sim.cpp datasets/test_vmf.cpp
            datasets/test_renderer.cpp datasets/test_odometry.cpp datasets/test_mrclam.cpp)
 target_link_libraries(test_datasets PRIVATE opencv_imgproc opencv_calib3d)

@@ -71,7 +71,9 @@ std::string RunYaml(const std::string& name, const std::string& prefix, double t
   y << "# mrloc run imported from UTIAS MR.CLAM by mrloc import mrclam (docs/mrclam.md).\n"
     << "run:\n  name: " << name << "\n  dt: " << FormatDouble(dt) << "\n  t0: " << FormatDouble(t0)
     << "          # Unix time of step 0\n  steps: " << steps << "\n  tolerance: " << FormatDouble(tolerance)
-    << "   # a sighting goes to its nearest step\n  relative: " << Rel(prefix, "data/relative.csv") << "\n"
+    << "   # a sighting goes to its nearest step\n  relative: " << Rel(prefix, "data/relative.csv")
+    << "\n  landmarks: " << Rel(prefix, "data/landmarks.csv") << "   # Landmark_Groundtruth.dat\n  landmark_relative: "
+    << Rel(prefix, "data/landmark_relative.csv") << "\n"
     << "ground_truth:\n  source: file\n  file: " << Rel(prefix, "data/ground_truth.csv") << "   # Vicon\n"
     << "robots:\n";
   for (int r : robots)
@@ -106,6 +108,8 @@ MrclamImportReport ImportMrclam(const fs::path& dataset, const fs::path& out, co
   if (fs::exists(dataset / "Landmark_Groundtruth.dat", ec))
     for (const Row& r : ReadTable(dataset / "Landmark_Groundtruth.dat", 5))
       landmarks[static_cast<int>(r.v[0])] = {r.v[1], r.v[2], r.v[3], r.v[4]};
+  else
+    rep.warnings.push_back("no Landmark_Groundtruth.dat: landmark positions unknown, landmark sightings dropped");
 
   fs::create_directories(out / "data");
   std::vector<Track> truth(R + 1);
@@ -178,7 +182,7 @@ MrclamImportReport ImportMrclam(const fs::path& dataset, const fs::path& out, co
       } else if (landmarks.count(s)) {
         landmarks_seen.push_back({row.v[0], r, s, row.v[2], row.v[3]});
       } else {
-        ++rep.unknown_barcodes;
+        ++rep.landmarks_without_position;  // a subject of Barcodes.dat that is neither a robot nor a known landmark
       }
     }
   }
@@ -188,26 +192,26 @@ MrclamImportReport ImportMrclam(const fs::path& dataset, const fs::path& out, co
   rep.robot_sightings = static_cast<long>(robots_seen.size());
   rep.landmark_sightings = static_cast<long>(landmarks_seen.size());
   // A range-and-bearing sighting gives a distance row, a planar bearing row and, the two being
-  // simultaneous, a position row: the three types on the same data.
-  std::string rel = "t,observer,target,type,x,y,z,qw,qx,qy,qz,d\n";
-  for (const Sighting& s : robots_seen) {
-    const std::string head = FormatDouble(s.t) + "," + std::to_string(s.i) + "," + std::to_string(s.j) + ",";
-    const double c = std::cos(s.bearing), sn = std::sin(s.bearing);
-    rel += head + "distance,,,,,,,," + FormatDouble(s.range) + "\n";
-    rel += head + "bearing," + FormatDouble(c) + "," + FormatDouble(sn) + ",0,,,,,\n";
-    rel += head + "position," + FormatDouble(s.range * c) + "," + FormatDouble(s.range * sn) + ",0,,,,,\n";
-  }
-  WriteFileAtomic(out / "data" / "relative.csv", rel);
-  std::string lm = "landmark,x,y,sd_x,sd_y\n";
+  // simultaneous, a position row: the three types on the same data. Landmark sightings likewise.
+  auto rows_of = [](const std::vector<Sighting>& seen, const char* header) {
+    std::string csv = header;
+    for (const Sighting& s : seen) {
+      const std::string head = FormatDouble(s.t) + "," + std::to_string(s.i) + "," + std::to_string(s.j) + ",";
+      const double c = std::cos(s.bearing), sn = std::sin(s.bearing);
+      csv += head + "distance,,,,,,,," + FormatDouble(s.range) + "\n";
+      csv += head + "bearing," + FormatDouble(c) + "," + FormatDouble(sn) + ",0,,,,,\n";
+      csv += head + "position," + FormatDouble(s.range * c) + "," + FormatDouble(s.range * sn) + ",0,,,,,\n";
+    }
+    return csv;
+  };
+  WriteFileAtomic(out / "data" / "relative.csv", rows_of(robots_seen, "t,observer,target,type,x,y,z,qw,qx,qy,qz,d\n"));
+  // The landmarks' positions; their standard deviations (Landmark_Groundtruth.dat) are not used.
+  std::string lm = "landmark,x,y,z\n";
   for (const auto& [id, v] : landmarks)
-    lm += std::to_string(id) + "," + FormatDouble(v[0]) + "," + FormatDouble(v[1]) + "," + FormatDouble(v[2]) + "," +
-          FormatDouble(v[3]) + "\n";
+    lm += std::to_string(id) + "," + FormatDouble(v[0]) + "," + FormatDouble(v[1]) + ",0\n";
   WriteFileAtomic(out / "data" / "landmarks.csv", lm);
-  std::string ls = "t,robot,landmark,range,bearing\n";
-  for (const Sighting& s : landmarks_seen)
-    ls += FormatDouble(s.t) + "," + std::to_string(s.i) + "," + std::to_string(s.j) + "," + FormatDouble(s.range) + "," +
-          FormatDouble(s.bearing) + "\n";
-  WriteFileAtomic(out / "data" / "landmark_sightings.csv", ls);
+  WriteFileAtomic(out / "data" / "landmark_relative.csv",
+                  rows_of(landmarks_seen, "t,observer,landmark,type,x,y,z,qw,qx,qy,qz,d\n"));
 
   std::vector<int> all;
   for (int r = 1; r <= R; ++r) all.push_back(r);
@@ -237,6 +241,7 @@ MrclamImportReport ImportMrclam(const fs::path& dataset, const fs::path& out, co
   warn(rep.truth_gaps, "gaps of more than " + FormatDouble(o.max_truth_gap) + " s in the ground truth (no truth there)");
   warn(rep.unknown_barcodes, "sightings of unknown barcodes (dropped)");
   warn(rep.self_sightings, "sightings of the observer's own barcode (dropped)");
+  warn(rep.landmarks_without_position, "sightings of landmarks without a position in Landmark_Groundtruth.dat (dropped)");
   warn(rep.sightings_without_truth, "robot sightings when the observer or the target has no ground truth (kept)");
   warn(rep.windows_dropped_robots, "(window, robot) pairs left out: the robot has no ground truth at the window's start");
   std::ostringstream y;
@@ -245,6 +250,7 @@ MrclamImportReport ImportMrclam(const fs::path& dataset, const fs::path& out, co
     << "\ntolerance: " << FormatDouble(tol) << "\nt_start: " << FormatDouble(rep.t_start) << "\nsteps: " << rep.steps
     << "\nodometry_rows: " << rep.odometry_rows << "\ntruth_rows: " << rep.truth_rows
     << "\nrobot_sightings: " << rep.robot_sightings << "\nlandmark_sightings: " << rep.landmark_sightings
+    << "\nlandmarks_without_position: " << rep.landmarks_without_position
     << "\nwindows: " << rep.windows << "\nwarnings:\n";
   for (const auto& w : rep.warnings) y << "  - \"" << w << "\"\n";
   WriteFileAtomic(out / "import.yaml", y.str());

@@ -25,7 +25,8 @@ struct MrclamImportReport {
   long odometry_rows = 0, odometry_duplicates = 0;
   long truth_rows = 0, truth_duplicates = 0, truth_gaps = 0;
   long robot_sightings = 0;           // robot → robot range/bearing pairs (→ 3 rows each)
-  long landmark_sightings = 0;        // robot → landmark (data/landmark_sightings.csv)
+  long landmark_sightings = 0;        // robot → landmark (→ 3 rows each in data/landmark_relative.csv)
+  long landmarks_without_position = 0;  // sightings of a landmark missing from Landmark_Groundtruth.dat (dropped)
   long unknown_barcodes = 0;
   long self_sightings = 0;
   long sightings_without_truth = 0;   // of a robot without Vicon truth at that time (kept, counted)

@@ -21,6 +21,11 @@ constexpr std::string_view kInterTimeHeader[] = {"k", "robot", "x", "y", "z", "q
 constexpr std::string_view kInterRobotHeader[] = {"k",  "observer", "target", "type",
                                                   "x",  "y",        "z",      "qw",
                                                   "qx", "qy",       "qz",     "d"};
+// inter_landmark.csv has inter_robot.csv's columns with `landmark` in place of `target`.
+constexpr std::string_view kInterLandmarkHeader[] = {"k",  "observer", "landmark", "type",
+                                                     "x",  "y",        "z",        "qw",
+                                                     "qx", "qy",       "qz",       "d"};
+constexpr std::string_view kLandmarksHeader[] = {"landmark", "x", "y", "z"};
 
 template <std::size_t N>
 std::vector<std::string_view> Header(const std::string_view (&names)[N]) {
@@ -121,11 +126,9 @@ std::vector<InterTimeRow> ReadInterTime(const fs::path& path, const std::map<int
   return rows;
 }
 
-std::vector<InterRobotRow> ReadInterRobot(const fs::path& path, const std::map<int, SE3>& initial,
-                                          int last_inter_time_step) {
-  CsvReader r(path, Header(kInterRobotHeader));
-  std::vector<InterRobotRow> rows;
-  // Cells used by each type: x,y,z = 4..6, quaternion = 7..10, d = 11.
+// The type cell (column 3) and the measurement cells (4..11) of an inter_robot.csv-shaped row:
+// x,y,z = 4..6, quaternion = 7..10, d = 11. Cells the type does not use must be empty.
+Measurement ReadMeasurementCells(const CsvReader& r) {
   auto require_empty = [&](std::string_view type, std::initializer_list<std::size_t> cols) {
     for (std::size_t c : cols) {
       if (!r.Empty(c)) {
@@ -134,57 +137,102 @@ std::vector<InterRobotRow> ReadInterRobot(const fs::path& path, const std::map<i
       }
     }
   };
+  const std::string_view type_name = r.Str(3);
+  const auto type = ParseMeasurementType(type_name);
+  if (!type) {
+    r.Fail("unknown type '" + std::string(type_name) +
+           "' (known: pose, orientation, position, bearing, distance)");
+  }
+  switch (*type) {
+    case MeasurementType::kPose:
+      require_empty(type_name, {11});
+      return PoseMeasurement{ReadPose(r, 4)};
+    case MeasurementType::kOrientation:
+      require_empty(type_name, {4, 5, 6, 11});
+      return OrientationMeasurement{ReadQuaternion(r, 7)};
+    case MeasurementType::kPosition:
+      require_empty(type_name, {7, 8, 9, 10, 11});
+      return PositionMeasurement{ReadVec3(r, 4)};
+    case MeasurementType::kBearing: {
+      require_empty(type_name, {7, 8, 9, 10, 11});
+      const Vec3 tau = ReadVec3(r, 4);
+      const double n = tau.norm();
+      if (!(std::abs(n - 1) <= kUnitNormTolerance)) {
+        std::ostringstream os;
+        os.precision(17);
+        os << "bearing (x,y,z) has norm " << n << ", not 1 (tolerance " << kUnitNormTolerance << ")";
+        r.Fail(os.str());
+      }
+      return BearingMeasurement{tau / n};
+    }
+    case MeasurementType::kDistance: {
+      require_empty(type_name, {4, 5, 6, 7, 8, 9, 10});
+      const double d = r.Double(11);
+      if (d < 0) r.Fail("distance d = " + std::string(r.Str(11)) + " is negative");
+      return DistanceMeasurement{d};
+    }
+  }
+  return {};
+}
+
+void CheckLastStep(const CsvReader& r, int k, int last_inter_time_step) {
+  if (k > last_inter_time_step) {
+    r.Fail("step k = " + std::to_string(k) + " is after the last inter-time step " +
+           std::to_string(last_inter_time_step));
+  }
+}
+
+// k (cell 0, in order, within the inter-time steps) and the observer (cell 1) of an
+// inter_robot.csv- or inter_landmark.csv-shaped row.
+template <typename Row>
+void ReadStepAndObserver(const CsvReader& r, const std::vector<Row>& rows, const std::map<int, SE3>& initial,
+                         int last_inter_time_step, Row* row) {
+  row->k = r.Int(0);
+  CheckStepOrder(r, row->k, rows.empty() ? 0 : rows.back().k, 0);
+  CheckLastStep(r, row->k, last_inter_time_step);
+  row->observer = ReadRobot(r, 1, &initial);
+}
+
+std::vector<InterRobotRow> ReadInterRobot(const fs::path& path, const std::map<int, SE3>& initial,
+                                          int last_inter_time_step) {
+  CsvReader r(path, Header(kInterRobotHeader));
+  std::vector<InterRobotRow> rows;
   while (r.Next()) {
     InterRobotRow row;
-    row.k = r.Int(0);
-    CheckStepOrder(r, row.k, rows.empty() ? 0 : rows.back().k, 0);
-    if (row.k > last_inter_time_step) {
-      r.Fail("step k = " + std::to_string(row.k) + " is after the last inter-time step " +
-             std::to_string(last_inter_time_step));
-    }
-    row.observer = ReadRobot(r, 1, &initial);
+    ReadStepAndObserver(r, rows, initial, last_inter_time_step, &row);
     row.target = ReadRobot(r, 2, &initial);
     if (row.observer == row.target) r.Fail("observer and target are both robot " + std::to_string(row.target));
-    const std::string_view type_name = r.Str(3);
-    const auto type = ParseMeasurementType(type_name);
-    if (!type) {
-      r.Fail("unknown type '" + std::string(type_name) +
-             "' (known: pose, orientation, position, bearing, distance)");
-    }
-    switch (*type) {
-      case MeasurementType::kPose:
-        require_empty(type_name, {11});
-        row.z = PoseMeasurement{ReadPose(r, 4)};
-        break;
-      case MeasurementType::kOrientation:
-        require_empty(type_name, {4, 5, 6, 11});
-        row.z = OrientationMeasurement{ReadQuaternion(r, 7)};
-        break;
-      case MeasurementType::kPosition:
-        require_empty(type_name, {7, 8, 9, 10, 11});
-        row.z = PositionMeasurement{ReadVec3(r, 4)};
-        break;
-      case MeasurementType::kBearing: {
-        require_empty(type_name, {7, 8, 9, 10, 11});
-        const Vec3 tau = ReadVec3(r, 4);
-        const double n = tau.norm();
-        if (!(std::abs(n - 1) <= kUnitNormTolerance)) {
-          std::ostringstream os;
-          os.precision(17);
-          os << "bearing (x,y,z) has norm " << n << ", not 1 (tolerance " << kUnitNormTolerance << ")";
-          r.Fail(os.str());
-        }
-        row.z = BearingMeasurement{tau / n};
-        break;
-      }
-      case MeasurementType::kDistance: {
-        require_empty(type_name, {4, 5, 6, 7, 8, 9, 10});
-        const double d = r.Double(11);
-        if (d < 0) r.Fail("distance d = " + std::string(r.Str(11)) + " is negative");
-        row.z = DistanceMeasurement{d};
-        break;
-      }
-    }
+    row.z = ReadMeasurementCells(r);
+    row.source_line = r.line();
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+std::map<int, Vec3> ReadLandmarks(const fs::path& path) {
+  CsvReader r(path, Header(kLandmarksHeader));
+  std::map<int, Vec3> landmarks;
+  while (r.Next()) {
+    const int id = r.Int(0);
+    if (!landmarks.emplace(id, ReadVec3(r, 1)).second) r.Fail("duplicate landmark " + std::to_string(id));
+  }
+  return landmarks;
+}
+
+std::vector<LandmarkRow> ReadInterLandmark(const fs::path& path, const std::map<int, SE3>& initial,
+                                           const std::map<int, Vec3>& landmarks, int last_inter_time_step) {
+  CsvReader r(path, Header(kInterLandmarkHeader));
+  std::vector<LandmarkRow> rows;
+  while (r.Next()) {
+    LandmarkRow row;
+    ReadStepAndObserver(r, rows, initial, last_inter_time_step, &row);
+    row.landmark = r.Int(2);
+    const auto it = landmarks.find(row.landmark);
+    if (it == landmarks.end()) r.Fail("landmark " + std::to_string(row.landmark) + " is not in landmarks.csv");
+    row.p_0l = it->second;
+    row.z = ReadMeasurementCells(r);
+    if (!IsPointType(TypeOf(row.z)))
+      r.Fail("type " + std::string(r.Str(3)) + ": a landmark is a point, so only position, bearing and distance");
     row.source_line = r.line();
     rows.push_back(std::move(row));
   }
@@ -221,6 +269,12 @@ MeasurementSet ReadMeasurementSet(const fs::path& dir) {
   set.inter_time = ReadInterTime(dir / "inter_time.csv", set.initial);
   const int K = set.inter_time.empty() ? 0 : set.inter_time.back().k;
   set.inter_robot = ReadInterRobot(dir / "inter_robot.csv", set.initial, K);
+  const bool has_landmarks = fs::exists(dir / "landmarks.csv", ec);
+  const bool has_sightings = fs::exists(dir / "inter_landmark.csv", ec);
+  if (has_sightings && !has_landmarks)
+    throw InputError(dir / "landmarks.csv", 0, "missing: inter_landmark.csv needs the landmark positions");
+  if (has_landmarks) set.landmarks = ReadLandmarks(dir / "landmarks.csv");
+  if (has_sightings) set.landmark_rows = ReadInterLandmark(dir / "inter_landmark.csv", set.initial, set.landmarks, K);
   if (fs::exists(dir / "truth.csv", ec)) set.truth = ReadPoses(dir / "truth.csv", &set.initial);
   if (fs::exists(dir / "meta.yaml", ec)) set.meta_yaml = ReadFileToString(dir / "meta.yaml");
   return set;
@@ -242,32 +296,64 @@ void WritePoseTable(const fs::path& path, const PoseTable& poses) {
   WriteFileAtomic(path, FormatPoseTable(poses));
 }
 
+namespace {
+
+// The type cell and the measurement cells of an inter_robot.csv-shaped row.
+void AppendMeasurementCells(CsvLineWriter& w, const Measurement& m) {
+  w.Str(ToString(TypeOf(m)));
+  std::visit(
+      [&](const auto& z) {
+        using Z = std::decay_t<decltype(z)>;
+        if constexpr (std::is_same_v<Z, PoseMeasurement>) {
+          AppendPose(w, z.T_ij);
+          w.Empty();
+        } else if constexpr (std::is_same_v<Z, OrientationMeasurement>) {
+          const Eigen::Quaterniond q = z.R_ij.ToQuaternion();
+          w.Empty().Empty().Empty().Double(q.w()).Double(q.x()).Double(q.y()).Double(q.z()).Empty();
+        } else if constexpr (std::is_same_v<Z, PositionMeasurement>) {
+          w.Double(z.t_ij.x()).Double(z.t_ij.y()).Double(z.t_ij.z());
+          w.Empty().Empty().Empty().Empty().Empty();
+        } else if constexpr (std::is_same_v<Z, BearingMeasurement>) {
+          w.Double(z.tau_ij.x()).Double(z.tau_ij.y()).Double(z.tau_ij.z());
+          w.Empty().Empty().Empty().Empty().Empty();
+        } else {
+          w.Empty().Empty().Empty().Empty().Empty().Empty().Empty().Double(z.d_ij);
+        }
+      },
+      m);
+}
+
+}  // namespace
+
 std::string FormatInterRobot(const std::vector<InterRobotRow>& rows) {
   std::string out = CsvHeaderLine(Header(kInterRobotHeader));
   out.reserve(rows.size() * 100);
   CsvLineWriter w(&out);
   for (const InterRobotRow& row : rows) {
-    w.Int(row.k).Int(row.observer).Int(row.target).Str(ToString(TypeOf(row.z)));
-    std::visit(
-        [&](const auto& z) {
-          using Z = std::decay_t<decltype(z)>;
-          if constexpr (std::is_same_v<Z, PoseMeasurement>) {
-            AppendPose(w, z.T_ij);
-            w.Empty();
-          } else if constexpr (std::is_same_v<Z, OrientationMeasurement>) {
-            const Eigen::Quaterniond q = z.R_ij.ToQuaternion();
-            w.Empty().Empty().Empty().Double(q.w()).Double(q.x()).Double(q.y()).Double(q.z()).Empty();
-          } else if constexpr (std::is_same_v<Z, PositionMeasurement>) {
-            w.Double(z.t_ij.x()).Double(z.t_ij.y()).Double(z.t_ij.z());
-            w.Empty().Empty().Empty().Empty().Empty();
-          } else if constexpr (std::is_same_v<Z, BearingMeasurement>) {
-            w.Double(z.tau_ij.x()).Double(z.tau_ij.y()).Double(z.tau_ij.z());
-            w.Empty().Empty().Empty().Empty().Empty();
-          } else {
-            w.Empty().Empty().Empty().Empty().Empty().Empty().Empty().Double(z.d_ij);
-          }
-        },
-        row.z);
+    w.Int(row.k).Int(row.observer).Int(row.target);
+    AppendMeasurementCells(w, row.z);
+    w.End();
+  }
+  return out;
+}
+
+std::string FormatLandmarks(const std::map<int, Vec3>& landmarks) {
+  std::string out = CsvHeaderLine(Header(kLandmarksHeader));
+  CsvLineWriter w(&out);
+  for (const auto& [id, p] : landmarks) {
+    w.Int(id).Double(p.x()).Double(p.y()).Double(p.z());
+    w.End();
+  }
+  return out;
+}
+
+std::string FormatInterLandmark(const std::vector<LandmarkRow>& rows) {
+  std::string out = CsvHeaderLine(Header(kInterLandmarkHeader));
+  out.reserve(rows.size() * 80);
+  CsvLineWriter w(&out);
+  for (const LandmarkRow& row : rows) {
+    w.Int(row.k).Int(row.observer).Int(row.landmark);
+    AppendMeasurementCells(w, row.z);
     w.End();
   }
   return out;
@@ -297,6 +383,10 @@ void WriteMeasurementSet(const fs::path& dir, const MeasurementSet& set) {
     WriteFileAtomic(dir / "inter_time.csv", out);
   }
   WriteFileAtomic(dir / "inter_robot.csv", FormatInterRobot(set.inter_robot));
+  if (!set.landmarks.empty() || !set.landmark_rows.empty()) {
+    WriteFileAtomic(dir / "landmarks.csv", FormatLandmarks(set.landmarks));
+    WriteFileAtomic(dir / "inter_landmark.csv", FormatInterLandmark(set.landmark_rows));
+  }
   if (set.truth) WritePoseTable(dir / "truth.csv", *set.truth);
   if (set.meta_yaml) WriteFileAtomic(dir / "meta.yaml", *set.meta_yaml);
 }

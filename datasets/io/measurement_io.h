@@ -17,7 +17,9 @@ namespace mrloc {
 // Tolerance on ‖q‖ and ‖τ‖ before normalisation.
 inline constexpr double kUnitNormTolerance = 1e-6;
 
-// Reads DIR/{initial,inter_time,inter_robot}.csv and, when present, truth.csv and meta.yaml.
+// Reads DIR/{initial,inter_time,inter_robot}.csv and, when present, landmarks.csv with
+// inter_landmark.csv (formats.md §2), truth.csv and meta.yaml. A landmark row names a landmark of
+// landmarks.csv and is of a point type (position, bearing, distance).
 MeasurementSet ReadMeasurementSet(const std::filesystem::path& dir);
 // Writes every part of `set` that is present into `dir` (created if missing).
 void WriteMeasurementSet(const std::filesystem::path& dir, const MeasurementSet& set);
@@ -37,5 +39,8 @@ std::string FormatPoseCells(const SE3& T);
 
 // The inter_robot.csv text for `rows` (exposed for tests and tools).
 std::string FormatInterRobot(const std::vector<InterRobotRow>& rows);
+// landmarks.csv (landmark,x,y,z) and inter_landmark.csv texts.
+std::string FormatLandmarks(const std::map<int, Vec3>& landmarks);
+std::string FormatInterLandmark(const std::vector<LandmarkRow>& rows);
 
 }  // namespace mrloc

@@ -1,8 +1,15 @@
 #include "estimate/estimators/dr.h"
 
 #include "estimate/common/check.h"
+#include "estimate/estimators/local_graph.h"
+#include "estimate/graph/gate.h"
 
 namespace mrloc {
+
+void DeadReckoningOptions::Validate() const {
+  descent.Validate();
+  ValidateLandmarkGate(landmark_gate, "dr");
+}
 
 DeadReckoning::DeadReckoning(DeadReckoningOptions options) : options_(options) {
   options_.Validate();
@@ -28,6 +35,18 @@ StepOutput DeadReckoning::Step(const StepInput& in) {
               "step " << in.k << " has inter-time rows for " << updated << " of " << T_0i_.size()
                       << " robots");
   StepOutput out;
+  // Landmark sightings: each robot's own graph {0, i} (local_graph.h without neighbours).
+  std::map<int, std::vector<LandmarkRow>> seen;
+  for (const LandmarkRow& r : in.rows.landmark) {
+    auto it = T_0i_.find(r.observer);
+    MRLOC_CHECK(it != T_0i_.end(), "unknown robot " << r.observer);
+    if (LandmarkGatePasses(r, it->second, options_.landmark_gate)) seen[r.observer].push_back(r);
+    else ++out.landmarks_gated;
+  }
+  for (const auto& [robot, rows] : seen) {
+    auto it = T_0i_.find(robot);
+    out.solves.push_back(SolveLocalGraph({robot, it->second, {}, {}, rows}, options_.descent, &it->second));
+  }
   out.T_0i = T_0i_;
   return out;
 }

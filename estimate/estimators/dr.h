@@ -1,21 +1,33 @@
 // Dead reckoning (`dr`): every robot composes its k = 0 prior with its own inter-time
 // measurements, T_0i(k) = T_0i(k-1) · T̂_{i(k-1) i(k)} (Knuth & Barooah Sec. 2, Assumption 1).
 // Inter-robot measurements are ignored. This is the baseline every estimator is compared with.
+//
+// With landmarks (`--landmarks`), each robot alone corrects its prediction with its own landmark
+// sightings at k: Algorithm 1 on {0, i} with the prior edge (0, i) and the landmark edges (Sec. 8),
+// i.e. drpgo's local graph without neighbours. This is the non-cooperative baseline for runs with
+// a landmark map; without landmark rows it is plain dead reckoning.
 #pragma once
 
 #include "estimate/estimator.h"
+#include "estimate/solvers/gradient_descent.h"
 
 namespace mrloc {
 
 struct DeadReckoningOptions {
-  // No options; kept so that every estimator is configured the same way.
-  void Validate() const {}
+  // With landmarks only: Algorithm 1 on each robot's graph, as drpgo's `descent`.
+  GradientDescentOptions descent;
+  // rad; > 0: leave out landmark sightings whose direction is further than this from the one
+  // predicted by the robot's prior (graph/gate.h); 0: use every sighting, as the paper does
+  double landmark_gate = 0;
+
+  void Validate() const;
 };
 
 class DeadReckoning final : public Estimator {
  public:
   explicit DeadReckoning(DeadReckoningOptions options = {});
   std::string Name() const override { return "dr"; }
+  bool UsesLandmarks() const override { return true; }
   void Reset(const std::map<int, SE3>& initial) override;
   StepOutput Step(const StepInput& in) override;
 

@@ -3,7 +3,8 @@
 #include <algorithm>
 
 #include "estimate/common/check.h"
-#include "estimate/graph/cost.h"
+#include "estimate/estimators/local_graph.h"
+#include "estimate/graph/gate.h"
 
 namespace mrloc {
 
@@ -20,7 +21,18 @@ void DrpgoAgent::Predict(int k, const SE3* T_prev_curr) {
   if (T_prev_curr) T_0i_ = T_0i_ * *T_prev_curr;
   neighbour_prior_.clear();
   local_edges_.clear();
+  landmarks_.clear();
   sent_to_.clear();
+}
+
+long DrpgoAgent::SeeLandmarks(std::span<const LandmarkRow> own, double gate) {
+  long gated = 0;
+  for (const LandmarkRow& r : own) {
+    MRLOC_CHECK(r.observer == robot_ && r.k == k_, "row not robot " << robot_ << "'s at " << k_);
+    if (LandmarkGatePasses(r, T_0i_, gate)) landmarks_.push_back(r);
+    else ++gated;
+  }
+  return gated;
 }
 
 void DrpgoAgent::SendMeasurements(std::span<const InterRobotRow> own,
@@ -76,22 +88,14 @@ std::vector<int> DrpgoAgent::Neighbours() const {
 }
 
 std::optional<SolveSummary> DrpgoAgent::Solve(const GradientDescentOptions& options) {
-  if (neighbour_prior_.empty()) return std::nullopt;
-  // Variables: 0 = robot i, then the neighbours in id order.
-  std::map<int, int> var{{robot_, 0}};
-  std::vector<SE3> x{T_0i_};
-  std::vector<CostEdge> edges{{kGroundedIndex, 0, PoseMeasurement{T_0i_}}};
-  for (const auto& [j, T_0j] : neighbour_prior_) {
-    var[j] = static_cast<int>(x.size());
-    edges.push_back({kGroundedIndex, var[j], PoseMeasurement{T_0j}});
-    x.push_back(T_0j);
-  }
-  for (const InterRobotRow& r : local_edges_) edges.push_back({var.at(r.observer), var.at(r.target), r.z});
-  const PoseGraphCost cost(static_cast<int>(x.size()), std::move(edges));
-  SolveSummary s = MinimizeGradientDescent(cost, &x, options);
-  s.robot = robot_;
-  T_0i_ = x[0];
-  return s;
+  const LocalGraph g{robot_, T_0i_, neighbour_prior_, local_edges_, landmarks_};
+  if (!HasMeasurements(g)) return std::nullopt;
+  return SolveLocalGraph(g, options, &T_0i_);
+}
+
+void DrpgoOptions::Validate() const {
+  descent.Validate();
+  ValidateLandmarkGate(landmark_gate, "drpgo");
 }
 
 Drpgo::Drpgo(DrpgoOptions options) : options_(options) { options_.Validate(); }
@@ -121,12 +125,15 @@ StepOutput Drpgo::Step(const StepInput& in) {
   // 2. Exchange: own measurements, then replies.
   std::map<int, std::vector<InterRobotRow>> own;
   for (const InterRobotRow& r : in.rows.inter_robot) own[r.observer].push_back(r);
+  std::map<int, std::vector<LandmarkRow>> seen;
+  for (const LandmarkRow& r : in.rows.landmark) seen[r.observer].push_back(r);
+  StepOutput out;
+  for (auto& [robot, agent] : agents_) out.landmarks_gated += agent.SeeLandmarks(seen[robot], options_.landmark_gate);
   for (auto& [robot, agent] : agents_) agent.SendMeasurements(own[robot], &channel_);
   for (auto& [robot, agent] : agents_) agent.ReceiveAndReply(&channel_);
   for (auto& [robot, agent] : agents_) agent.ReceiveReplies(&channel_);
   MRLOC_CHECK(channel_.Empty(), "undelivered messages");
   // 3–4. Local solves (synchronous: every prior was formed before any solve).
-  StepOutput out;
   for (auto& [robot, agent] : agents_) {
     if (auto s = agent.Solve(options_.descent)) out.solves.push_back(*s);
     out.T_0i[robot] = agent.estimate();

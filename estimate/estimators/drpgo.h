@@ -11,6 +11,9 @@
 //    (0, j) carrying T̂_0j(k) for each j in {i} ∪ N_i(k);
 // 4. robot i keeps only its own pose.
 // A robot with no neighbours at k keeps T̂_0i(k): dead reckoning.
+// Landmarks (Sec. 8): robot i's own landmark sightings at k are edges of G_i(k) to grounded nodes
+// of known value. Every robot holds the landmark map, so they cost no messages; a robot that sees
+// a landmark but no robot still solves. Neighbours' sightings stay with them.
 //
 // Messages carry 6 numbers for the pose estimate and, per measurement, pose 6, orientation 3,
 // position 3, bearing 2, distance 1 (Sec. 4.1: at most 15 numbers per neighbour per step when a
@@ -29,8 +32,11 @@ struct DrpgoOptions {
   // Algorithm 1 on each G_i(k): alpha, beta, sigma, epsilon, max_iterations, max_backtracks,
   // with the defaults and rationale of gradient_descent.h.
   GradientDescentOptions descent;
+  // rad; > 0: leave out landmark sightings whose direction is further than this from the one
+  // predicted by the robot's prior (graph/gate.h); 0: use every sighting, as the paper does
+  double landmark_gate = 0;
 
-  void Validate() const { descent.Validate(); }
+  void Validate() const;
 };
 
 // What robot `from` sends robot `to` at step k: its estimate T̂_0from(k), and the inter-robot
@@ -55,13 +61,17 @@ class DrpgoAgent {
 
   // Step 1: T̂_0i(k) = retained ⊗ T̂_{i(k-1) i(k)}; pass nullptr at k = 0.
   void Predict(int k, const SE3* T_prev_curr);
+  // Step 1b: own landmark sightings at k (no messages: the map is known to every robot), gated
+  // against T̂_0i(k) by `gate` (graph/gate.h). Returns the number left out.
+  long SeeLandmarks(std::span<const LandmarkRow> own, double gate);
   // Step 2a: one message per robot measured, with own measurements of it.
   void SendMeasurements(std::span<const InterRobotRow> own, SimulatedChannel<DrpgoMessage>* ch);
   // Step 2b: reads the inbox; replies with T̂_0i(k) to observers not yet messaged.
   void ReceiveAndReply(SimulatedChannel<DrpgoMessage>* ch);
   // Step 2c: reads the replies.
   void ReceiveReplies(SimulatedChannel<DrpgoMessage>* ch);
-  // Step 3–4: Algorithm 1 on G_i(k); keeps own pose. nullopt if i has no neighbours.
+  // Step 3–4: Algorithm 1 on G_i(k); keeps own pose. nullopt if i has no neighbours and
+  // sees no landmark.
   std::optional<SolveSummary> Solve(const GradientDescentOptions& options);
 
   // The neighbours N_i(k) known after step 2.
@@ -75,6 +85,7 @@ class DrpgoAgent {
   SE3 T_0i_;
   std::map<int, SE3> neighbour_prior_;       // j → T̂_0j(k)
   std::vector<InterRobotRow> local_edges_;   // inter-robot rows at k involving i
+  std::vector<LandmarkRow> landmarks_;       // i's landmark sightings at k
   std::vector<int> sent_to_;
 };
 
@@ -82,6 +93,7 @@ class Drpgo final : public Estimator {
  public:
   explicit Drpgo(DrpgoOptions options = {});
   std::string Name() const override { return "drpgo"; }
+  bool UsesLandmarks() const override { return true; }
   void Reset(const std::map<int, SE3>& initial) override;
   StepOutput Step(const StepInput& in) override;
 

@@ -2,6 +2,7 @@
 
 #include "estimate/common/check.h"
 #include "estimate/common/error.h"
+#include "estimate/graph/gate.h"
 
 namespace mrloc {
 
@@ -13,6 +14,7 @@ void RpgoOptions::Validate() const {
   if (max_iterations < 0) throw UsageError("rpgo: max_iterations must be >= 0");
   Gd().Validate();
   Lm().Validate();
+  ValidateLandmarkGate(landmark_gate, "rpgo");
 }
 
 GradientDescentOptions RpgoOptions::Gd() const {
@@ -45,7 +47,7 @@ SolveSummary SolveGraph(const MeasurementGraph& graph, std::vector<SE3>* values,
   std::vector<CostEdge> edges;
   edges.reserve(graph.edges().size());
   for (const Edge& e : graph.edges()) {
-    edges.push_back({var[graph.IndexOf(e.from)], var[graph.IndexOf(e.to)], e.z});
+    edges.push_back({var[graph.IndexOf(e.from)], var[graph.IndexOf(e.to)], e.z, KnownFrame(e)});
   }
   const PoseGraphCost cost(static_cast<int>(x.size()), std::move(edges));
   const SolveSummary s = options.solver == "gradient_descent"
@@ -67,25 +69,36 @@ void Rpgo::Reset(const std::map<int, SE3>& initial) {
 
 StepOutput Rpgo::Step(const StepInput& in) {
   MRLOC_CHECK(in.k == graph_.step() + 1, "step " << in.k << " out of order");
-  const std::size_t old_nodes = graph_.nodes().size();
-  GrowGraph(initial_, in.rows, &graph_);
   // Warm start: the previous solution, and dead reckoning from it for the new nodes.
-  values_.resize(graph_.nodes().size());
   std::map<int, const SE3*> odometry;
   for (const InterTimeRow& r : in.rows.inter_time) odometry[r.robot] = &r.T_prev_curr;
-  for (std::size_t u = old_nodes; u < graph_.nodes().size(); ++u) {
-    const PoseId id = graph_.nodes()[u];
-    if (id.robot == 0) {
-      values_[u] = SE3::Identity();
-    } else if (id.k == 0) {
-      values_[u] = initial_.at(id.robot);
+  std::map<int, SE3> warm;
+  for (const auto& [robot, T] : initial_) {
+    if (in.k == 0) {
+      warm[robot] = T;
     } else {
-      auto it = odometry.find(id.robot);
-      MRLOC_CHECK(it != odometry.end(), "no odometry for robot " << id.robot << " at " << id.k);
-      values_[u] = values_[graph_.IndexOf({id.robot, id.k - 1})] * *it->second;
+      auto it = odometry.find(robot);
+      MRLOC_CHECK(it != odometry.end(), "no odometry for robot " << robot << " at " << in.k);
+      warm[robot] = values_[graph_.IndexOf({robot, in.k - 1})] * *it->second;
     }
   }
+  // Landmark sightings gated against the warm start (graph/gate.h).
   StepOutput out;
+  std::vector<LandmarkRow> kept;
+  for (const LandmarkRow& r : in.rows.landmark) {
+    MRLOC_CHECK(warm.count(r.observer), "unknown robot " << r.observer);
+    if (LandmarkGatePasses(r, warm.at(r.observer), options_.landmark_gate)) kept.push_back(r);
+    else ++out.landmarks_gated;
+  }
+  StepRows rows = in.rows;
+  rows.landmark = kept;
+  const std::size_t old_nodes = graph_.nodes().size();
+  GrowGraph(initial_, rows, &graph_);
+  values_.resize(graph_.nodes().size());
+  for (std::size_t u = old_nodes; u < graph_.nodes().size(); ++u) {
+    const PoseId id = graph_.nodes()[u];
+    values_[u] = id.robot == 0 ? SE3::Identity() : warm.at(id.robot);
+  }
   out.solves.push_back(SolveGraph(graph_, &values_, options_));
   for (const auto& [robot, T] : initial_) {
     out.T_0i[robot] = values_[graph_.IndexOf({robot, in.k})];

@@ -4,6 +4,7 @@
 // node carrying initial.csv, every inter-time edge and every inter-robot edge up to k, with the
 // cost of eq. (3)–(4). It warm-starts from the step k−1 solution, with dead reckoning from it
 // for the new nodes, and reports node (i, k) of the step-k solution as robot i's estimate.
+// Landmark sightings (Sec. 8) are edges from (i, k) to grounded nodes of known value (I, p_0l).
 //
 // Cost growth: G(k) has n(k) = r(k+1) nodes and O(r k + m(k)) edges (m: inter-robot rows).
 // With the default Levenberg–Marquardt solver a step costs a few sparse Cholesky solves of a
@@ -26,6 +27,9 @@ struct RpgoOptions {
   double epsilon = 1e-9;                       // stop when ‖grad f‖ ≤ ε, for either solver
   int max_iterations = 0;                      // 0: the solver's default (LM 200, GD 100000)
   GradientDescentOptions descent;              // gradient descent: alpha, beta, sigma (gradient_descent.h)
+  // rad; > 0: leave out landmark sightings whose direction is further than this from the one
+  // predicted by the robot's warm start (graph/gate.h); 0: use every sighting, as the paper does
+  double landmark_gate = 0;
 
   void Validate() const;
   GradientDescentOptions Gd() const;
@@ -36,6 +40,7 @@ class Rpgo final : public Estimator {
  public:
   explicit Rpgo(RpgoOptions options = {});
   std::string Name() const override { return "rpgo"; }
+  bool UsesLandmarks() const override { return true; }
   void Reset(const std::map<int, SE3>& initial) override;
   StepOutput Step(const StepInput& in) override;
   // The graph and values after the last step (for tests and tools).

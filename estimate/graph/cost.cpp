@@ -54,9 +54,10 @@ SE3 Retract(const SE3& x, const Vec6& delta) {
   return SE3(x.rotation() * SO3::Exp(delta.tail<3>()), x.translation() + delta.head<3>());
 }
 
-void EvaluateEdge(const CostEdge& e, const SE3& x_u_in, const SE3& x_v, bool jac,
+void EvaluateEdge(const CostEdge& e, const SE3& x_u_in, const SE3& x_v_in, bool jac,
                   EdgeResidual* out) {
-  const SE3 x_u = e.u == kGroundedIndex ? SE3::Identity() : x_u_in;
+  const SE3& x_u = e.u == kGroundedIndex ? e.fixed : x_u_in;
+  const SE3& x_v = e.v == kGroundedIndex ? e.fixed : x_v_in;
   out->dim = ResidualDim(TypeOf(e.z));
   if (jac) {
     out->J_u.setZero();
@@ -95,10 +96,12 @@ void EvaluateEdge(const CostEdge& e, const SE3& x_u_in, const SE3& x_v, bool jac
       },
       e.z);
   if (e.u == kGroundedIndex && jac) out->J_u.setZero();
+  if (e.v == kGroundedIndex && jac) out->J_v.setZero();
 }
 
-double EdgeCost(const CostEdge& e, const SE3& x_u_in, const SE3& x_v) {
-  const SE3 x_u = e.u == kGroundedIndex ? SE3::Identity() : x_u_in;
+double EdgeCost(const CostEdge& e, const SE3& x_u_in, const SE3& x_v_in) {
+  const SE3& x_u = e.u == kGroundedIndex ? e.fixed : x_u_in;
+  const SE3& x_v = e.v == kGroundedIndex ? e.fixed : x_v_in;
   auto rot2 = [&](const SO3& R_hat) {
     const double t = (R_hat.Inverse() * (x_u.rotation().Inverse() * x_v.rotation())).Angle();
     return t * t;
@@ -126,16 +129,16 @@ double EdgeCost(const CostEdge& e, const SE3& x_u_in, const SE3& x_v) {
 PoseGraphCost::PoseGraphCost(int num_nodes, std::vector<CostEdge> edges)
     : num_nodes_(num_nodes), edges_(std::move(edges)) {
   for (const CostEdge& e : edges_) {
-    MRLOC_CHECK(e.v >= 0 && e.v < num_nodes_, "edge to variable " << e.v);
+    MRLOC_CHECK(e.v == kGroundedIndex || (e.v >= 0 && e.v < num_nodes_), "edge to " << e.v);
     MRLOC_CHECK(e.u == kGroundedIndex || (e.u >= 0 && e.u < num_nodes_), "edge from " << e.u);
-    MRLOC_CHECK(e.u != e.v, "self edge on variable " << e.v);
+    MRLOC_CHECK(e.u != e.v, "self edge on " << e.v << " (at most one end may be fixed)");
   }
 }
 
 double PoseGraphCost::Cost(std::span<const SE3> x) const {
   MRLOC_CHECK(static_cast<int>(x.size()) == num_nodes_, "values size");
   double f = 0;
-  for (const CostEdge& e : edges_) f += EdgeCost(e, e.u == kGroundedIndex ? x[e.v] : x[e.u], x[e.v]);
+  for (const CostEdge& e : edges_) f += EdgeCost(e, ValueU(e, x), ValueV(e, x));
   return f;
 }
 
@@ -149,7 +152,9 @@ double ResidualScale(const CostEdge& e, const SE3& x_u, const SE3& x_v) {
         else return 1.0;
       },
       e.z);
-  return 1 + (e.u == kGroundedIndex ? 0.0 : x_u.translation().norm()) + x_v.translation().norm() + z;
+  const double tu = (e.u == kGroundedIndex ? e.fixed : x_u).translation().norm();
+  const double tv = (e.v == kGroundedIndex ? e.fixed : x_v).translation().norm();
+  return 1 + tu + tv + z;
 }
 
 double PoseGraphCost::CostAndGradient(std::span<const SE3> x, std::vector<Vec6>* grad,
@@ -160,12 +165,13 @@ double PoseGraphCost::CostAndGradient(std::span<const SE3> x, std::vector<Vec6>*
   double noise = 0;
   EdgeResidual res;
   for (const CostEdge& e : edges_) {
-    const SE3& x_u = e.u == kGroundedIndex ? x[e.v] : x[e.u];  // unused when grounded
-    EvaluateEdge(e, x_u, x[e.v], true, &res);
+    const SE3& x_u = ValueU(e, x);
+    const SE3& x_v = ValueV(e, x);
+    EvaluateEdge(e, x_u, x_v, true, &res);
     const auto r = res.r.head(res.dim);
     f += 0.5 * r.squaredNorm();
-    if (rounding) noise += r.norm() * ResidualScale(e, x_u, x[e.v]);
-    (*grad)[e.v] += res.J_v.topRows(res.dim).transpose() * r;
+    if (rounding) noise += r.norm() * ResidualScale(e, x_u, x_v);
+    if (e.v != kGroundedIndex) (*grad)[e.v] += res.J_v.topRows(res.dim).transpose() * r;
     if (e.u != kGroundedIndex) (*grad)[e.u] += res.J_u.topRows(res.dim).transpose() * r;
   }
   if (rounding) *rounding = 16 * std::numeric_limits<double>::epsilon() * (noise + f);

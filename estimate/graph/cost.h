@@ -7,7 +7,9 @@
 //   bearing      r = R_uᵀ(t_v − t_u) − τ̂ ‖t_v − t_u‖                 (3)
 //   distance     r = ‖t_v − t_u‖ − δ̂                                  (1)
 //
-// Edges from the grounded node 0 are pose edges with R_0 = I, t_0 = 0.
+// Edges from the grounded node 0 are pose edges with R_0 = I, t_0 = 0. A landmark with a known
+// position p_ℓ is a known frame (I, p_ℓ) at the v end of a position, bearing or distance edge
+// (Sec. 8: "landmarks are effectively grounded nodes"); its value is not a variable.
 //
 // Variables live on (SO(3) × R³)ⁿ with the retraction of eq. (6): R ← R·Exp(δ_R), t ← t + δ_t
 // (the product manifold, not SE(3)). Local coordinates of node u are [δ_t; δ_R]; the Riemannian
@@ -28,15 +30,26 @@
 
 namespace mrloc {
 
-// Index of the grounded frame in a CostEdge.
+// Index of a known (fixed) frame in a CostEdge: the grounded node or a landmark.
 inline constexpr int kGroundedIndex = -1;
 
-// Edge e ▷ (u, v) between variables u and v (indices into the values), u may be kGroundedIndex.
+// Edge e ▷ (u, v) between variables u and v (indices into the values). Either end, not both,
+// may be kGroundedIndex: a known frame whose value is `fixed`, Identity for the grounded node 0
+// and (I, p_ℓ) for a landmark.
 struct CostEdge {
   int u = kGroundedIndex;
   int v = 0;
   Measurement z;
+  SE3 fixed = SE3::Identity();  // maps points in the fixed frame into frame 0
 };
+
+// The value of end u (or v) of e: e.fixed for a fixed end, else x[index].
+inline const SE3& ValueU(const CostEdge& e, std::span<const SE3> x) {
+  return e.u == kGroundedIndex ? e.fixed : x[e.u];
+}
+inline const SE3& ValueV(const CostEdge& e, std::span<const SE3> x) {
+  return e.v == kGroundedIndex ? e.fixed : x[e.v];
+}
 
 using Mat66 = Eigen::Matrix<double, 6, 6>;
 
@@ -48,7 +61,7 @@ struct EdgeResidual {
   Mat66 J_v = Mat66::Zero();
 };
 
-// x_u is ignored (Identity) when e.u == kGroundedIndex.
+// A fixed end's argument is ignored (e.fixed is used) and its Jacobian is zero.
 void EvaluateEdge(const CostEdge& e, const SE3& x_u, const SE3& x_v, bool jacobians,
                   EdgeResidual* out);
 

@@ -44,6 +44,11 @@ void GrowGraph(const std::map<int, SE3>& initial, const StepRows& rows, Measurem
     MRLOC_CHECK(r.k == k, "inter-robot row of step " << r.k << " while growing to " << k);
     graph->AddEdge({{r.observer, k}, {r.target, k}, r.z, EdgeKind::kInterRobot});
   }
+  for (const LandmarkRow& r : rows.landmark) {
+    MRLOC_CHECK(r.k == k, "landmark row of step " << r.k << " while growing to " << k);
+    MRLOC_CHECK(IsPointType(TypeOf(r.z)), "landmark row of type " << ToString(TypeOf(r.z)));
+    graph->AddEdge({{r.observer, k}, kGroundedNode, r.z, EdgeKind::kLandmark, r.landmark, r.p_0l});
+  }
 }
 
 MeasurementGraph BuildGraph(const MeasurementSet& set, int k) {

@@ -13,15 +13,26 @@ enum class EdgeKind {
   kPrior,       // (0, i(0)): the pose from initial.csv (Assumption 1)
   kInterTime,   // (i(k-1), i(k)): odometry
   kInterRobot,  // (i(k), j(k)): robot i measured robot j
+  kLandmark,    // (i(k), ℓ): robot i measured landmark ℓ, a grounded node of known value (Sec. 8)
 };
 
-// Edge e ▷ (from, to) carrying measurement z of frame `to` relative to frame `from`.
+// Edge e ▷ (from, to) carrying measurement z of frame `to` relative to frame `from`. A landmark
+// edge goes to the grounded node, read as the known frame (I, p_0l): the landmark is not a
+// variable, so it needs no node of its own.
 struct Edge {
   PoseId from;
   PoseId to;
   Measurement z;
   EdgeKind kind = EdgeKind::kInterRobot;
+  int landmark = 0;           // kLandmark: the landmark's id
+  Vec3 p_0l = Vec3::Zero();   // kLandmark: its known position in frame 0
 };
+
+// The value of the `to` end of e when it is a known frame: (I, p_0l) for a landmark edge,
+// Identity for the grounded node.
+inline SE3 KnownFrame(const Edge& e) {
+  return e.kind == EdgeKind::kLandmark ? SE3(SO3(), e.p_0l) : SE3::Identity();
+}
 
 class MeasurementGraph {
  public:
@@ -47,7 +58,8 @@ class MeasurementGraph {
 
 // Grows G(k-1) into G(k) (k = graph.step() + 1): at k = 0 the grounded node, every robot's node
 // (i, 0) and its prior edge; at every k the inter-time edges into (i, k) and the inter-robot
-// edges of step k. `initial` lists the robots and their k = 0 priors; `rows` are step k's rows.
+// edges of step k, and its landmark edges. `initial` lists the robots and their k = 0 priors;
+// `rows` are step k's rows.
 void GrowGraph(const std::map<int, SE3>& initial, const StepRows& rows, MeasurementGraph* graph);
 
 // G(k) built from scratch.

@@ -6,10 +6,16 @@
 
 namespace mrloc {
 
+bool IsPointType(MeasurementType type) {
+  return type == MeasurementType::kPosition || type == MeasurementType::kBearing ||
+         type == MeasurementType::kDistance;
+}
+
 int MeasurementSet::LastStep() const {
   int K = 0;
   if (!inter_time.empty()) K = std::max(K, inter_time.back().k);
   if (!inter_robot.empty()) K = std::max(K, inter_robot.back().k);
+  if (!landmark_rows.empty()) K = std::max(K, landmark_rows.back().k);
   return K;
 }
 
@@ -38,6 +44,7 @@ std::vector<StepRows> MeasurementSet::RowsByStep() const {
   };
   fill(inter_time, &StepRows::inter_time);
   fill(inter_robot, &StepRows::inter_robot);
+  fill(landmark_rows, &StepRows::landmark);
   return steps;
 }
 

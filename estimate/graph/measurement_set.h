@@ -44,6 +44,21 @@ struct InterRobotRow {
   long source_line = 0;  // line in inter_robot.csv, 0 if not read from a file
 };
 
+// Robot `observer` (i) measured landmark `landmark` (ℓ) at step k. A landmark is a point with a
+// known position p_0l in frame 0 (landmarks.csv), so z is a position, bearing or distance, in
+// frame i as for a robot target: it is an edge to a grounded node (Knuth & Barooah Sec. 8).
+struct LandmarkRow {
+  int k = 0;
+  int observer = 0;
+  int landmark = 0;
+  Vec3 p_0l = Vec3::Zero();  // the landmark's known position in frame 0, from landmarks.csv
+  Measurement z;
+  long source_line = 0;      // line in inter_landmark.csv, 0 if not read from a file
+};
+
+// Whether a measurement type can be made of a landmark (a point): position, bearing, distance.
+bool IsPointType(MeasurementType type);
+
 // Absolute poses T_0i(k) (map points in frame i(k) into frame 0), keyed by (k, robot).
 using PoseTable = std::map<PoseId, SE3>;
 
@@ -51,6 +66,7 @@ using PoseTable = std::map<PoseId, SE3>;
 struct StepRows {
   std::span<const InterTimeRow> inter_time;
   std::span<const InterRobotRow> inter_robot;
+  std::span<const LandmarkRow> landmark;
 };
 
 struct MeasurementSet {
@@ -58,6 +74,8 @@ struct MeasurementSet {
   std::map<int, SE3> initial;                // robot → T_0i(0), Assumption 1
   std::vector<InterTimeRow> inter_time;      // non-decreasing k >= 1
   std::vector<InterRobotRow> inter_robot;    // non-decreasing k >= 0
+  std::map<int, Vec3> landmarks;             // landmark → p_0l (landmarks.csv, optional)
+  std::vector<LandmarkRow> landmark_rows;    // non-decreasing k >= 0 (inter_landmark.csv, optional)
   std::optional<PoseTable> truth;            // truth.csv, if present
   std::optional<std::string> meta_yaml;      // meta.yaml verbatim, if present
 

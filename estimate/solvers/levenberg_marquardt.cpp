@@ -42,18 +42,19 @@ Eigen::Matrix<double, 12, 1> PulledBackGradient(const CostEdge& e, const SE3& x_
 }
 
 // Hessian blocks of one edge's cost in local coordinates, by 4th-order central differences of
-// its analytic gradient (error ~h⁴ + ε/h ≈ 1e-11 relative), symmetrized. Grounded edges have
-// no u block.
+// its analytic gradient (error ~h⁴ + ε/h ≈ 1e-11 relative), symmetrized. A fixed end (the
+// grounded node, a landmark) has no block.
 void ExactEdgeHessian(const CostEdge& e, const SE3& x_u, const SE3& x_v, Mat66* Huu, Mat66* Hvv,
                       Mat66* Hvu) {
   constexpr double h = 1e-3;
   Eigen::Matrix<double, 12, 12> H = Eigen::Matrix<double, 12, 12>::Zero();
-  for (int j = (e.u == kGroundedIndex ? 6 : 0); j < 12; ++j) {
+  for (int j = (e.u == kGroundedIndex ? 6 : 0); j < (e.v == kGroundedIndex ? 6 : 12); ++j) {
     H.col(j) = (-PulledBackGradient(e, x_u, x_v, j, 2 * h) + 8 * PulledBackGradient(e, x_u, x_v, j, h) -
                 8 * PulledBackGradient(e, x_u, x_v, j, -h) + PulledBackGradient(e, x_u, x_v, j, -2 * h)) /
                (12 * h);
   }
   if (e.u == kGroundedIndex) H.topRows<6>().setZero();
+  if (e.v == kGroundedIndex) H.bottomRows<6>().setZero();
   H = 0.5 * (H + H.transpose()).eval();
   *Huu = H.topLeftCorner<6, 6>();
   *Hvv = H.bottomRightCorner<6, 6>();
@@ -75,7 +76,7 @@ class NormalEquations {
     };
     for (int u = 0; u < n; ++u) pattern(u, u);
     for (const CostEdge& e : cost.edges()) {
-      if (e.u != kGroundedIndex) pattern(std::max(e.u, e.v), std::min(e.u, e.v));
+      if (e.u != kGroundedIndex && e.v != kGroundedIndex) pattern(std::max(e.u, e.v), std::min(e.u, e.v));
     }
     H_.resize(6 * n, 6 * n);
     H_.setFromTriplets(trip.begin(), trip.end());  // duplicates summed: zeros
@@ -83,11 +84,9 @@ class NormalEquations {
     slots_.reserve(cost.edges().size());
     for (const CostEdge& e : cost.edges()) {
       EdgeSlots s;
-      s.vv = Slot(e.v, e.v);
-      if (e.u != kGroundedIndex) {
-        s.uu = Slot(e.u, e.u);
-        s.uv = Slot(std::max(e.u, e.v), std::min(e.u, e.v));
-      }
+      if (e.v != kGroundedIndex) s.vv = Slot(e.v, e.v);
+      if (e.u != kGroundedIndex) s.uu = Slot(e.u, e.u);
+      if (e.u != kGroundedIndex && e.v != kGroundedIndex) s.uv = Slot(std::max(e.u, e.v), std::min(e.u, e.v));
       slots_.push_back(s);
     }
     diag_.resize(6 * n);
@@ -105,30 +104,30 @@ class NormalEquations {
     EdgeResidual res;
     for (std::size_t i = 0; i < cost_.edges().size(); ++i) {
       const CostEdge& e = cost_.edges()[i];
-      const SE3& x_u = e.u == kGroundedIndex ? x[e.v] : x[e.u];  // unused when grounded
-      EvaluateEdge(e, x_u, x[e.v], true, &res);
+      const SE3& x_u = ValueU(e, x);
+      const SE3& x_v = ValueV(e, x);
+      EvaluateEdge(e, x_u, x_v, true, &res);
       const int d = res.dim;
       const auto r = res.r.head(d);
       f += 0.5 * r.squaredNorm();
-      noise += r.norm() * ResidualScale(e, x_u, x[e.v]);
+      noise += r.norm() * ResidualScale(e, x_u, x_v);
       const auto Jv = res.J_v.topRows(d);
       const auto Ju = res.J_u.topRows(d);
-      g_.segment<6>(6 * e.v) += Jv.transpose() * r;
-      if (e.u != kGroundedIndex) g_.segment<6>(6 * e.u) += Ju.transpose() * r;
+      const bool free_u = e.u != kGroundedIndex, free_v = e.v != kGroundedIndex;
+      if (free_v) g_.segment<6>(6 * e.v) += Jv.transpose() * r;
+      if (free_u) g_.segment<6>(6 * e.u) += Ju.transpose() * r;
       Mat66 Huu, Hvv, Hvu;  // Hvu = ∂²c/∂v∂u
       if (exact) {
-        ExactEdgeHessian(e, x_u, x[e.v], &Huu, &Hvv, &Hvu);
+        ExactEdgeHessian(e, x_u, x_v, &Huu, &Hvv, &Hvu);
       } else {
         Hvv = Jv.transpose() * Jv;
         Huu = Ju.transpose() * Ju;
         Hvu = Jv.transpose() * Ju;
       }
-      Add(slots_[i].vv, Hvv, true);
-      if (e.u != kGroundedIndex) {
-        Add(slots_[i].uu, Huu, true);
-        // Block (max, min): rows of the larger index.
-        Add(slots_[i].uv, e.u > e.v ? Mat66(Hvu.transpose()) : Hvu, false);
-      }
+      if (free_v) Add(slots_[i].vv, Hvv, true);
+      if (free_u) Add(slots_[i].uu, Huu, true);
+      // Block (max, min): rows of the larger index.
+      if (free_u && free_v) Add(slots_[i].uv, e.u > e.v ? Mat66(Hvu.transpose()) : Hvu, false);
     }
     rounding_ = 16 * std::numeric_limits<double>::epsilon() * (noise + f);
     return f;

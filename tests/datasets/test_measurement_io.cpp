@@ -68,6 +68,58 @@ TEST(MeasurementIo, ReadsTinySetWithCommentsExtraColumnsAndCrlf) {
   EXPECT_FALSE(s.meta_yaml.has_value());
 }
 
+TEST(MeasurementIo, LandmarkFilesRoundTripAndErrors) {
+  test::TempDir tmp;
+  test::CopyDir(test::TestData("tiny"), tmp / "s");
+  test::WriteText(tmp / "s" / "landmarks.csv", "landmark,x,y,z\n7,3,1,0\n9,-1,2,0.5\n");
+  test::WriteText(tmp / "s" / "inter_landmark.csv",
+                  "k,observer,landmark,type,x,y,z,qw,qx,qy,qz,d\n0,1,7,position,3,1,0,,,,,\n"
+                  "2,2,9,distance,,,,,,,,1.5\n2,1,9,bearing,0,1,0,,,,,\n");
+  const MeasurementSet s = ReadMeasurementSet(tmp / "s");
+  ASSERT_EQ(s.landmarks.size(), 2u);
+  EXPECT_EQ(s.landmarks.at(9), Vec3(-1, 2, 0.5));
+  ASSERT_EQ(s.landmark_rows.size(), 3u);
+  EXPECT_EQ(s.landmark_rows[1].k, 2);
+  EXPECT_EQ(s.landmark_rows[1].observer, 2);
+  EXPECT_EQ(s.landmark_rows[1].p_0l, Vec3(-1, 2, 0.5));  // joined with landmarks.csv
+  EXPECT_EQ(std::get<DistanceMeasurement>(s.landmark_rows[1].z).d_ij, 1.5);
+  EXPECT_EQ(s.landmark_rows[2].source_line, 4);
+  const auto steps = s.RowsByStep();
+  EXPECT_EQ(steps[0].landmark.size(), 1u);
+  EXPECT_EQ(steps[2].landmark.size(), 2u);
+  // Round trip, byte for byte.
+  WriteMeasurementSet(tmp / "again", s);
+  EXPECT_EQ(test::ReadText(tmp / "again" / "inter_landmark.csv"), test::ReadText(tmp / "s" / "inter_landmark.csv"));
+  EXPECT_EQ(test::ReadText(tmp / "again" / "landmarks.csv"), test::ReadText(tmp / "s" / "landmarks.csv"));
+  // Errors name the file and line.
+  auto error = [&](const std::string& file, const std::string& text) {
+    test::CopyDir(tmp / "s", tmp / "bad");
+    test::WriteText(tmp / "bad" / file, text);
+    std::string what;
+    try {
+      ReadMeasurementSet(tmp / "bad");
+    } catch (const InputError& e) {
+      what = e.what();
+    }
+    fs::remove_all(tmp / "bad");
+    return what;
+  };
+  const std::string head = "k,observer,landmark,type,x,y,z,qw,qx,qy,qz,d\n";
+  EXPECT_NE(error("inter_landmark.csv", head + "0,1,8,distance,,,,,,,,1\n").find("inter_landmark.csv:2: landmark 8 is not in landmarks.csv"),
+            std::string::npos);
+  EXPECT_NE(error("inter_landmark.csv", head + "0,1,7,orientation,,,,1,0,0,0,\n").find("inter_landmark.csv:2: type orientation: a landmark is a point"),
+            std::string::npos);
+  EXPECT_NE(error("inter_landmark.csv", head + "0,3,7,distance,,,,,,,,1\n").find("inter_landmark.csv:2: robot 3 does not appear in initial.csv"),
+            std::string::npos);
+  EXPECT_NE(error("inter_landmark.csv", head + "3,1,7,distance,,,,,,,,1\n").find("inter_landmark.csv:2: step k = 3 is after the last"),
+            std::string::npos);
+  EXPECT_NE(error("landmarks.csv", "landmark,x,y,z\n7,3,1,0\n7,0,0,0\n").find("landmarks.csv:3: duplicate landmark 7"),
+            std::string::npos);
+  test::CopyDir(tmp / "s", tmp / "nomap");
+  fs::remove(tmp / "nomap" / "landmarks.csv");
+  EXPECT_THROW(ReadMeasurementSet(tmp / "nomap"), InputError);
+}
+
 struct BadCase {
   std::string name;
   std::string file;     // file to replace ("" = none) or remove ("-name")

@@ -55,7 +55,21 @@ TEST(Mrclam, ImportCountsAndRows) {
   EXPECT_EQ(rel.Str(3), "position");
   EXPECT_NEAR(rel.Double(4), std::sqrt(3.0), 1e-9);
   EXPECT_NEAR(rel.Double(5), 1.0, 1e-9);
-  EXPECT_NE(ReadText(tmp / "run" / "data" / "landmark_sightings.csv").find("100.9,1,6,2.236,1.107"), std::string::npos);
+  // Landmark 6 (barcode 63) at (1, 2); seen at 2.236 m, bearing 1.107 rad: the same three rows.
+  EXPECT_EQ(ReadText(tmp / "run" / "data" / "landmarks.csv"), "landmark,x,y,z\n6,1,2,0\n");
+  CsvReader lr(tmp / "run" / "data" / "landmark_relative.csv",
+               {"t", "observer", "landmark", "type", "x", "y", "z", "qw", "qx", "qy", "qz", "d"});
+  ASSERT_TRUE(lr.Next());
+  EXPECT_EQ(lr.Str(3), "distance");
+  EXPECT_EQ(lr.Int(2), 6);
+  EXPECT_EQ(lr.Double(11), 2.236);
+  ASSERT_TRUE(lr.Next());
+  EXPECT_NEAR(lr.Double(4), std::cos(1.107), 1e-12);
+  ASSERT_TRUE(lr.Next());
+  EXPECT_EQ(lr.Str(3), "position");
+  EXPECT_NEAR(lr.Double(4), 2.236 * std::cos(1.107), 1e-12);  // 1.0000
+  EXPECT_NEAR(lr.Double(5), 2.236 * std::sin(1.107), 1e-12);  // 2.0000
+  EXPECT_FALSE(lr.Next());
   // The last window leaves robot 2 out.
   const std::string w2 = ReadText(tmp / "run" / "windows" / "w_0002" / "run.yaml");
   EXPECT_NE(w2.find("t0: 102"), std::string::npos) << w2;
@@ -85,11 +99,29 @@ TEST(Mrclam, ImportedRunProcesses) {
   EXPECT_NEAR(set.truth->at({1, 7}).translation().x(), 0.14, 1e-9);
   EXPECT_NEAR(set.truth->at({2, 9}).translation().y(), 1.0, 1e-9);
   EXPECT_EQ(set.truth->count({2, 10}), 0u);
+  // The landmark map and the sighting at 100.9 s → step 5 (101.0 s), in every variant's set; only
+  // a landmark variant's estimators use it.
+  ASSERT_EQ(set.landmarks.size(), 1u);
+  EXPECT_EQ(set.landmarks.at(6), Vec3(1, 2, 0));
+  EXPECT_TRUE(set.landmark_rows.empty());  // the distance variant drops landmark rows
+  const MeasurementSet full = ReadMeasurementSet(tmp / "out" / "measurements" / "pose");
+  ASSERT_EQ(full.landmark_rows.size(), 3u);
+  EXPECT_EQ(full.landmark_rows[0].k, 5);
+  EXPECT_EQ(full.landmark_rows[0].observer, 1);
+  EXPECT_EQ(full.landmark_rows[0].p_0l, Vec3(1, 2, 0));
   // Windows are trials for batch.
   r = RunMrloc("batch " + Q(tmp / "run" / "windows" / "w_0000") + " " + Q(tmp / "run" / "windows" / "w_0001") + " --out " +
                Q(tmp / "batch") + " --estimators dr --variants distance --bootstrap 0");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(fs::exists(tmp / "batch" / "runs" / "w_0001" / "distance" / "dr.csv"));
+  // Landmark variants: window 0 has the sighting at step 5.
+  r = RunMrloc("batch " + Q(tmp / "run" / "windows" / "w_0000") + " --out " + Q(tmp / "batch2") +
+               " --estimators dr,drpgo,rpgo --variants landmarks,distance+landmarks --bootstrap 0");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* v : {"landmarks", "distance+landmarks"})
+    for (const char* e : {"dr", "drpgo", "rpgo"})
+      EXPECT_TRUE(fs::exists(tmp / "batch2" / "runs" / "w_0000" / v / (std::string(e) + ".csv"))) << v << " " << e;
+  EXPECT_NE(ReadText(tmp / "batch2" / "robots.md").find("| landmarks/dr | 1 |"), std::string::npos);
 }
 
 TEST(Mrclam, BadDatasets) {
@@ -104,6 +136,17 @@ TEST(Mrclam, BadDatasets) {
     EXPECT_EQ(e.line(), 2);
     EXPECT_NE(std::string(e.what()).find("Robot1_Measurement.dat:2: expected 4 numbers"), std::string::npos) << e.what();
   }
+  // Without Landmark_Groundtruth.dat (an incomplete dataset): a warning, the sighting counted.
+  fs::copy(test::TestData("mrclam_excerpt"), tmp / "nolm");
+  fs::remove(tmp / "nolm" / "Landmark_Groundtruth.dat");
+  const MrclamImportReport nolm = ImportMrclam(tmp / "nolm", tmp / "nolm_out", {});
+  EXPECT_EQ(nolm.landmark_sightings, 0);
+  EXPECT_EQ(nolm.landmarks_without_position, 1);
+  EXPECT_EQ(nolm.unknown_barcodes, 1);  // barcode 99 as before
+  bool warned = false;
+  for (const auto& w : nolm.warnings) warned |= w.find("no Landmark_Groundtruth.dat") != std::string::npos;
+  EXPECT_TRUE(warned);
+  EXPECT_EQ(test::ReadText(tmp / "nolm_out" / "data" / "landmarks.csv"), "landmark,x,y,z\n");
   MrclamImportOptions bad;
   bad.window = 0.1;
   EXPECT_THROW(ImportMrclam(test::TestData("mrclam_excerpt"), tmp / "out", bad), UsageError);

@@ -74,17 +74,27 @@ TEST_P(CostOfType, MatchesPaperFormula) {
     // From the grounded node: R_0 = I, t_0 = 0.
     const PoseGraphCost grounded(1, {{kGroundedIndex, 0, z}});
     EXPECT_NEAR(grounded.Cost(std::vector<SE3>{Tv}), PaperEdgeCost(z, SE3(), Tv), 1e-9);
+    // A known frame at either end (Sec. 8: a landmark is a grounded node with a known value).
+    const SE3 K = RandPose();
+    const PoseGraphCost fixed_v(1, {{0, kGroundedIndex, z, K}});
+    EXPECT_NEAR(fixed_v.Cost(std::vector<SE3>{Tu}), PaperEdgeCost(z, Tu, K), 1e-9);
+    const PoseGraphCost fixed_u(1, {{kGroundedIndex, 0, z, K}});
+    EXPECT_NEAR(fixed_u.Cost(std::vector<SE3>{Tv}), PaperEdgeCost(z, K, Tv), 1e-9);
   }
 }
 
 TEST_P(CostOfType, GradientMatchesFiniteDifferencesAlongGeodesics) {
   for (int trial = 0; trial < 20; ++trial) {
-    // Three nodes, edges 0→1, 2→0 and a grounded edge, all of this type, plus a grounded pose.
+    // Three nodes, edges 0→1, 2→0, a grounded edge and edges to and from known frames
+    // (landmarks), all of this type, plus a grounded pose.
     std::vector<SE3> x{RandPose(), RandPose(), RandPose()};
     const PoseGraphCost cost(3, {{0, 1, RandMeasurement(GetParam())},
                                  {2, 0, RandMeasurement(GetParam())},
                                  {kGroundedIndex, 1, RandMeasurement(GetParam())},
-                                 {kGroundedIndex, 2, PoseMeasurement{RandPose()}}});
+                                 {kGroundedIndex, 2, PoseMeasurement{RandPose()}},
+                                 {1, kGroundedIndex, RandMeasurement(GetParam()), RandPose()},
+                                 {2, kGroundedIndex, RandMeasurement(GetParam()), SE3(SO3(), RandVec(3))},
+                                 {kGroundedIndex, 0, RandMeasurement(GetParam()), RandPose()}});
     std::vector<Vec6> grad;
     const double f = cost.CostAndGradient(x, &grad);
     EXPECT_NEAR(f, cost.Cost(x), 1e-12);

@@ -58,8 +58,41 @@ TEST(Cli, EstimateDrWritesEstimatesAndValuesInEffect) {
   EXPECT_EQ(test::ReadText(tmp / "dr.csv").find("-0,"), std::string::npos);
   const std::string summary = test::ReadText(tmp / "dr.summary.yaml");
   EXPECT_NE(summary.find("estimator: dr"), std::string::npos);
-  EXPECT_NE(summary.find("options:\n  dr: {}"), std::string::npos);
+  EXPECT_NE(summary.find("options:\n  dr:\n    epsilon: "), std::string::npos) << summary;
   EXPECT_NE(summary.find("steps: 3"), std::string::npos);
+}
+
+TEST(Cli, LandmarksAreUsedOnlyWhenAsked) {
+  test::TempDir tmp;
+  test::CopyDir(test::TestData("tiny"), tmp / "set");
+  const auto no_map = RunMrloc("estimate " + Q(tmp / "set") + " --estimator drpgo --landmarks --out " + Q(tmp / "x.csv"));
+  EXPECT_EQ(no_map.exit_code, 2);
+  EXPECT_NE(no_map.err.find("landmarks.csv: missing: --landmarks needs the landmark map"), std::string::npos) << no_map.err;
+  // Robot 1 at the origin sees landmark 7 at (3, 1, 0) 0.5 m too far along its ray: the estimate moves.
+  test::WriteText(tmp / "set" / "landmarks.csv", "landmark,x,y,z\n7,3,1,0\n");
+  test::WriteText(tmp / "set" / "inter_landmark.csv",
+                  "k,observer,landmark,type,x,y,z,qw,qx,qy,qz,d\n0,1,7,distance,,,,,,,,3.6622776601683795\n");
+  for (const char* e : {"dr", "drpgo", "rpgo"}) {
+    auto r = RunMrloc("estimate " + Q(tmp / "set") + " --estimator " + e + " --out " + Q(tmp / "off.csv"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    r = RunMrloc("estimate " + Q(tmp / "set") + " --estimator " + e + " --landmarks --out " + Q(tmp / "on.csv"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const std::string summary = test::ReadText(tmp / "on.summary.yaml");
+    EXPECT_NE(summary.find("landmarks: true\nlandmark_rows: 1\n"), std::string::npos) << summary;
+    EXPECT_NE(test::ReadText(tmp / "off.summary.yaml").find("landmarks: false\nlandmark_rows: 0\n"), std::string::npos);
+    // One sighting, distance 0.5 m too long: robot 1 alone (dr) moves 0.25 m away from the landmark
+    // (prior and sighting weigh alike); drpgo and rpgo also hold it to robot 2 by the k = 0 pose
+    // row, so it moves less.
+    const Vec3 off = ReadPoseTable(tmp / "off.csv").at({1, 0}).translation();
+    const Vec3 on = ReadPoseTable(tmp / "on.csv").at({1, 0}).translation();
+    EXPECT_EQ(off, Vec3::Zero()) << e;
+    if (std::string(e) == "dr") EXPECT_NEAR(on.norm(), 0.25, 1e-6);
+    else EXPECT_TRUE(on.norm() > 0.1 && on.norm() < 0.25) << e << " " << on.norm();
+    EXPECT_NEAR(on.normalized().dot(-Vec3(3, 1, 0).normalized()), 1, 1e-3) << e;
+  }
+  const auto bad = RunMrloc("batch " + Q(tmp / "set") + " --out " + Q(tmp / "b") + " --variants speed+landmarks");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("optionally with +landmarks"), std::string::npos) << bad.err;
 }
 
 TEST(Cli, DrpgoWritesChannelCountsAndConvergenceSummary) {

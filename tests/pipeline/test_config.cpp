@@ -54,8 +54,8 @@ TEST(Config, RejectsUnknownKeysSectionsTypesAndInvalidValues) {
   EXPECT_NE(ErrorOf([&] { LoadSimulateOptions(f); }).find("YAML syntax error"), std::string::npos);
   EXPECT_NE(ErrorOf([&] { LoadSimulateOptions(tmp / "none.yaml"); }).find("config file not found"),
             std::string::npos);
-  test::WriteText(f, "dr:\n  epsilon: 1\n");
-  EXPECT_NE(ErrorOf([&] { MakeEstimator("dr", f); }).find(":2: unknown key 'epsilon' in section 'dr' (known: none)"),
+  test::WriteText(f, "dr:\n  eps: 1\n");
+  EXPECT_NE(ErrorOf([&] { MakeEstimator("dr", f); }).find(":2: unknown key 'eps' in section 'dr' (known: epsilon, "),
             std::string::npos);
 }
 
@@ -84,7 +84,7 @@ TEST(Config, EstimatorRegistry) {
   EXPECT_EQ(KnownEstimators()[0].name, "dr");
   const ConfiguredEstimator c = MakeEstimator("dr", std::nullopt);
   EXPECT_EQ(c.estimator->Name(), "dr");
-  EXPECT_EQ(c.options_yaml, "dr: {}\n");
+  EXPECT_EQ(c.options_yaml.rfind("dr:\n  epsilon: 1e-09\n", 0), 0u) << c.options_yaml;
   EXPECT_THROW(MakeEstimator("nope", std::nullopt), UsageError);
 }
 
