@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 
@@ -20,15 +21,21 @@ struct Row {
   long line = 0;
 };
 
-// Whitespace-separated numbers; '#' lines and blank lines skipped.
-std::vector<Row> ReadTable(const fs::path& path, size_t columns) {
-  std::ifstream in(path);
+// Whitespace-separated numbers; '#' lines and blank lines skipped. A malformed last line with no
+// newline after it is a file cut short while recording: it is dropped and counted in *truncated.
+// Any other malformed line is an error.
+std::vector<Row> ReadTable(const fs::path& path, size_t columns, long* truncated = nullptr) {
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, "cannot open file");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::istringstream lines(text);
+  const bool ends_with_newline = !text.empty() && text.back() == '\n';
   std::vector<Row> rows;
   std::string line;
   long n = 0;
-  while (std::getline(in, line)) {
+  while (std::getline(lines, line)) {
     ++n;
+    const bool cut_short = !ends_with_newline && lines.peek() == std::char_traits<char>::eof();
     const auto first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
     Row r;
@@ -42,8 +49,13 @@ std::vector<Row> ReadTable(const fs::path& path, size_t columns) {
       p = end;
     }
     while (*p == ' ' || *p == '\t' || *p == '\r') ++p;
-    if (*p != '\0' || r.v.size() < columns)
+    if (*p != '\0' || r.v.size() < columns) {
+      if (cut_short && truncated) {
+        ++*truncated;
+        break;
+      }
       throw InputError(path, n, "expected " + std::to_string(columns) + " numbers separated by whitespace");
+    }
     for (double x : r.v)
       if (!std::isfinite(x)) throw InputError(path, n, "values must be finite");
     rows.push_back(r);
@@ -122,7 +134,7 @@ MrclamImportReport ImportMrclam(const fs::path& dataset, const fs::path& out, co
     std::string odo = "t,v,omega\n";
     double last = -1e300, first = 0;
     long n = 0;
-    for (const Row& row : ReadTable(of, 3)) {
+    for (const Row& row : ReadTable(of, 3, &rep.truncated_lines)) {
       if (row.v[0] == last) { ++rep.odometry_duplicates; continue; }
       if (row.v[0] < last) throw InputError(of, row.line, "time goes backwards");
       if (n == 0) first = row.v[0];
@@ -136,7 +148,7 @@ MrclamImportReport ImportMrclam(const fs::path& dataset, const fs::path& out, co
     // Vicon.
     const fs::path gf = dataset / ("Robot" + id + "_Groundtruth.dat");
     Track& tr = truth[r];
-    for (const Row& row : ReadTable(gf, 4)) {
+    for (const Row& row : ReadTable(gf, 4, &rep.truncated_lines)) {
       if (!tr.t.empty() && row.v[0] == tr.t.back()) { ++rep.truth_duplicates; continue; }
       if (!tr.t.empty() && row.v[0] < tr.t.back()) throw InputError(gf, row.line, "time goes backwards");
       if (!tr.t.empty() && row.v[0] - tr.t.back() > o.max_truth_gap) ++rep.truth_gaps;
@@ -169,7 +181,7 @@ MrclamImportReport ImportMrclam(const fs::path& dataset, const fs::path& out, co
       rep.warnings.push_back("robot " + std::to_string(r) + ": no " + mf.filename().string() + " (no sightings)");
       continue;
     }
-    for (const Row& row : ReadTable(mf, 4)) {
+    for (const Row& row : ReadTable(mf, 4, &rep.truncated_lines)) {
       const int barcode = static_cast<int>(row.v[1]);
       const auto it = subject_of.find(barcode);
       if (it == subject_of.end()) { ++rep.unknown_barcodes; continue; }
@@ -236,6 +248,7 @@ MrclamImportReport ImportMrclam(const fs::path& dataset, const fs::path& out, co
   auto warn = [&](long n, const std::string& what) {
     if (n > 0) rep.warnings.push_back(std::to_string(n) + " " + what);
   };
+  warn(rep.truncated_lines, "files cut short: a last line with missing numbers and no newline (dropped)");
   warn(rep.odometry_duplicates, "odometry rows with a duplicate time (later ones dropped)");
   warn(rep.truth_duplicates, "ground-truth rows with a duplicate time (later ones dropped)");
   warn(rep.truth_gaps, "gaps of more than " + FormatDouble(o.max_truth_gap) + " s in the ground truth (no truth there)");
@@ -251,6 +264,7 @@ MrclamImportReport ImportMrclam(const fs::path& dataset, const fs::path& out, co
     << "\nodometry_rows: " << rep.odometry_rows << "\ntruth_rows: " << rep.truth_rows
     << "\nrobot_sightings: " << rep.robot_sightings << "\nlandmark_sightings: " << rep.landmark_sightings
     << "\nlandmarks_without_position: " << rep.landmarks_without_position
+    << "\ntruncated_lines: " << rep.truncated_lines
     << "\nwindows: " << rep.windows << "\nwarnings:\n";
   for (const auto& w : rep.warnings) y << "  - \"" << w << "\"\n";
   WriteFileAtomic(out / "import.yaml", y.str());

@@ -29,6 +29,7 @@ struct MrclamImportReport {
   long landmarks_without_position = 0;  // sightings of a landmark missing from Landmark_Groundtruth.dat (dropped)
   long unknown_barcodes = 0;
   long self_sightings = 0;
+  long truncated_lines = 0;           // files cut short: a malformed last line without a newline (dropped)
   long sightings_without_truth = 0;   // of a robot without Vicon truth at that time (kept, counted)
   int windows = 0;
   long windows_dropped_robots = 0;    // (window, robot) pairs left out: no truth at the window start

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 
 #include "common/test_util.h"
 #include "datasets/adapters/mrclam.h"
@@ -136,6 +137,15 @@ TEST(Mrclam, BadDatasets) {
     EXPECT_EQ(e.line(), 2);
     EXPECT_NE(std::string(e.what()).find("Robot1_Measurement.dat:2: expected 4 numbers"), std::string::npos) << e.what();
   }
+  // A file cut short while recording (last line incomplete, no newline): dropped and counted.
+  fs::copy(test::TestData("mrclam_excerpt"), tmp / "cut");
+  {
+    std::ofstream f(tmp / "cut" / "Robot1_Odometry.dat", std::ios::app);
+    f << "103.5 0.1";
+  }
+  const MrclamImportReport cut = ImportMrclam(tmp / "cut", tmp / "cut_out", {});
+  EXPECT_EQ(cut.truncated_lines, 1);
+  EXPECT_EQ(cut.odometry_rows, 62);
   // Without Landmark_Groundtruth.dat (an incomplete dataset): a warning, the sighting counted.
   fs::copy(test::TestData("mrclam_excerpt"), tmp / "nolm");
   fs::remove(tmp / "nolm" / "Landmark_Groundtruth.dat");
