@@ -436,20 +436,7 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
         const long k = std::lround((t - run.t0) / run.dt);
         if (t < run.t0 - tol || t > run.t0 + K * run.dt + tol) { ++outside; continue; }  // another window's
         if (k < 0 || k > K || std::abs(t - run.t0 - static_cast<double>(k) * run.dt) > tol) { ++unassociated; continue; }
-        const auto type = ParseMeasurementType(r.Str(3));
-        if (!type) throw InputError(file, r.line(), "unknown type '" + std::string(r.Str(3)) + "'");
-        Measurement z;
-        switch (*type) {
-          case MeasurementType::kPose: z = PoseMeasurement{ReadPose(r, 4)}; break;
-          case MeasurementType::kOrientation:
-            z = OrientationMeasurement{SO3::FromQuaternion(r.Double(7), r.Double(8), r.Double(9), r.Double(10))};
-            break;
-          case MeasurementType::kPosition: z = PositionMeasurement{Vec3(r.Double(4), r.Double(5), r.Double(6))}; break;
-          case MeasurementType::kBearing:
-            z = BearingMeasurement{Vec3(r.Double(4), r.Double(5), r.Double(6)).normalized()};
-            break;
-          case MeasurementType::kDistance: z = DistanceMeasurement{r.Double(11)}; break;
-        }
+        const Measurement z = ReadMeasurementCells(r);
         if (!ids.count(r.Int(1))) { ++unknown_robot; continue; }
         if (!each(file, r, static_cast<int>(k), r.Int(1), r.Int(2), z)) ++unknown_robot;
       }

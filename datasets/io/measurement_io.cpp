@@ -128,7 +128,7 @@ std::vector<InterTimeRow> ReadInterTime(const fs::path& path, const std::map<int
 
 // The type cell (column 3) and the measurement cells (4..11) of an inter_robot.csv-shaped row:
 // x,y,z = 4..6, quaternion = 7..10, d = 11. Cells the type does not use must be empty.
-Measurement ReadMeasurementCells(const CsvReader& r) {
+Measurement ReadCells(const CsvReader& r) {
   auto require_empty = [&](std::string_view type, std::initializer_list<std::size_t> cols) {
     for (std::size_t c : cols) {
       if (!r.Empty(c)) {
@@ -202,7 +202,7 @@ std::vector<InterRobotRow> ReadInterRobot(const fs::path& path, const std::map<i
     ReadStepAndObserver(r, rows, initial, last_inter_time_step, &row);
     row.target = ReadRobot(r, 2, &initial);
     if (row.observer == row.target) r.Fail("observer and target are both robot " + std::to_string(row.target));
-    row.z = ReadMeasurementCells(r);
+    row.z = ReadCells(r);
     row.source_line = r.line();
     rows.push_back(std::move(row));
   }
@@ -230,7 +230,7 @@ std::vector<LandmarkRow> ReadInterLandmark(const fs::path& path, const std::map<
     const auto it = landmarks.find(row.landmark);
     if (it == landmarks.end()) r.Fail("landmark " + std::to_string(row.landmark) + " is not in landmarks.csv");
     row.p_0l = it->second;
-    row.z = ReadMeasurementCells(r);
+    row.z = ReadCells(r);
     if (!IsPointType(TypeOf(row.z)))
       r.Fail("type " + std::string(r.Str(3)) + ": a landmark is a point, so only position, bearing and distance");
     row.source_line = r.line();
@@ -258,6 +258,8 @@ PoseTable ReadPoses(const fs::path& path, const std::map<int, SE3>* initial) {
 }  // namespace
 
 PoseTable ReadPoseTable(const fs::path& path) { return ReadPoses(path, nullptr); }
+
+Measurement ReadMeasurementCells(const CsvReader& r) { return ReadCells(r); }
 
 MeasurementSet ReadMeasurementSet(const fs::path& dir) {
   std::error_code ec;

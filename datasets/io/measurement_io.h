@@ -14,6 +14,8 @@
 
 namespace mrloc {
 
+class CsvReader;
+
 // Tolerance on ‖q‖ and ‖τ‖ before normalisation.
 inline constexpr double kUnitNormTolerance = 1e-6;
 
@@ -36,6 +38,11 @@ void WritePoseTable(const std::filesystem::path& path, const PoseTable& poses);
 std::string FormatPoseTable(const PoseTable& poses);
 // "x,y,z,qw,qx,qy,qz" of T (round-trip digits, qw >= 0), no newline.
 std::string FormatPoseCells(const SE3& T);
+
+// The type (cell 3) and the measurement cells (4..11: x,y,z,qw,qx,qy,qz,d) of the current row of a
+// file laid out as inter_robot.csv (relative.csv, landmark_relative.csv), with the readers'
+// checks: a known type, unit quaternions and bearings, d >= 0, unused cells empty.
+Measurement ReadMeasurementCells(const CsvReader& r);
 
 // The inter_robot.csv text for `rows` (exposed for tests and tools).
 std::string FormatInterRobot(const std::vector<InterRobotRow>& rows);

@@ -152,6 +152,11 @@ TEST_F(ProcessTest, TruthFromFileAndRunWithoutImages) {
   const MeasurementSet s2 = ReadMeasurementSet(n / "out" / "measurements" / "pose");
   EXPECT_EQ(s2.inter_robot.size(), set.inter_robot.size());
   EXPECT_EQ(TypeOf(s2.inter_robot[0].z), MeasurementType::kDistance);
+  // relative.csv cells are checked as inter_robot.csv's: a bearing that is not a unit vector.
+  WriteText(n / "relative.csv", "t,observer,target,type,x,y,z,qw,qx,qy,qz,d\n0.003,1,2,bearing,2,0,0,,,,,\n");
+  const auto r3 = RunMrloc("process " + Q(n) + " --out " + Q(n / "out3") + " --estimators dr --variants bearing");
+  EXPECT_EQ(r3.exit_code, 2);
+  EXPECT_NE(r3.err.find("relative.csv:2: bearing (x,y,z) has norm 2, not 1"), std::string::npos) << r3.err;
 }
 
 TEST_F(ProcessTest, BadAndPartialRuns) {
