@@ -51,9 +51,16 @@ bool VariantUsesLandmarks(const std::string& variant) {
   return variant == "landmarks" || variant.ends_with("+landmarks");
 }
 
+namespace {
+// The variant without its "+landmarks" suffix.
+std::string VariantBase(const std::string& variant) {
+  constexpr std::string_view suffix = "+landmarks";
+  return variant.ends_with(suffix) ? variant.substr(0, variant.size() - suffix.size()) : variant;
+}
+}  // namespace
+
 void CheckVariant(const std::string& variant, const std::string& command) {
-  std::string base = variant;
-  if (base.ends_with("+landmarks")) base.resize(base.size() - std::string_view("+landmarks").size());
+  const std::string base = VariantBase(variant);
   if (base == "landmarks" || (base == "as-is" && command == "batch") || ParseMeasurementType(base)) return;
   throw UsageError(command + ": variant must be " + (command == "batch" ? "as-is, " : "") +
                    "pose, orientation, position, bearing or distance, optionally with +landmarks, or "
@@ -62,8 +69,7 @@ void CheckVariant(const std::string& variant, const std::string& command) {
 
 MeasurementSet ApplyVariant(MeasurementSet set, const std::string& variant) {
   const bool landmarks = VariantUsesLandmarks(variant);
-  std::string base = variant;
-  if (base.ends_with("+landmarks")) base.resize(base.size() - std::string_view("+landmarks").size());
+  const std::string base = VariantBase(variant);
   if (landmarks && set.landmarks.empty())
     throw InputError(set.source / "landmarks.csv", 0, "variant " + variant + " needs the landmark map (formats.md §2)");
   if (!landmarks) set.landmark_rows.clear();

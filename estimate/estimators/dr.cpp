@@ -44,8 +44,8 @@ StepOutput DeadReckoning::Step(const StepInput& in) {
     else ++out.landmarks_gated;
   }
   for (const auto& [robot, rows] : seen) {
-    auto it = T_0i_.find(robot);
-    out.solves.push_back(SolveLocalGraph({robot, it->second, {}, {}, rows}, options_.descent, &it->second));
+    SE3& T = T_0i_.at(robot);
+    out.solves.push_back(SolveLocalGraph({robot, T, {}, {}, rows}, options_.descent, &T));
   }
   out.T_0i = T_0i_;
   return out;

@@ -152,9 +152,7 @@ double ResidualScale(const CostEdge& e, const SE3& x_u, const SE3& x_v) {
         else return 1.0;
       },
       e.z);
-  const double tu = (e.u == kGroundedIndex ? e.fixed : x_u).translation().norm();
-  const double tv = (e.v == kGroundedIndex ? e.fixed : x_v).translation().norm();
-  return 1 + tu + tv + z;
+  return 1 + x_u.translation().norm() + x_v.translation().norm() + z;
 }
 
 double PoseGraphCost::CostAndGradient(std::span<const SE3> x, std::vector<Vec6>* grad,

@@ -97,7 +97,7 @@ class PoseGraphCost {
 };
 
 // The scale of the terms behind an edge's residual (positions and the measurement), for the
-// rounding bound above.
+// rounding bound above. x_u, x_v are the ends' values (ValueU, ValueV).
 double ResidualScale(const CostEdge& e, const SE3& x_u, const SE3& x_v);
 
 // ‖grad f‖ in the paper's metric.
