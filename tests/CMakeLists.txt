@@ -24,7 +24,8 @@ target_link_libraries(test_datasets PRIVATE opencv_imgproc opencv_calib3d)
 mrloc_test(test_evaluate evaluate/test_errors.cpp evaluate/test_bootstrap.cpp evaluate/test_plot.cpp)
 target_link_libraries(test_evaluate PRIVATE opencv_imgcodecs)
 mrloc_test(test_pipeline pipeline/test_cli.cpp pipeline/test_config.cpp pipeline/test_batch.cpp
-           pipeline/test_reproduce.cpp pipeline/test_image_cli.cpp pipeline/test_process.cpp)
+           pipeline/test_reproduce.cpp pipeline/test_image_cli.cpp pipeline/test_process.cpp
+           pipeline/test_golden.cpp)
 target_link_libraries(test_pipeline PRIVATE opencv_imgcodecs)
 mrloc_test(test_detect detect/test_apriltag.cpp detect/test_target_pose.cpp detect/test_overhead.cpp)
 mrloc_test(test_calib calib/test_intrinsics.cpp calib/test_camera_io.cpp)

@@ -1,0 +1,101 @@
+// Golden outputs, pinned before the estimator registry and the pipeline split (issue 12): every
+// estimator's estimates on tests/data/tiny, on one 3-robot set of every measurement type and on
+// the MR.CLAM excerpt with landmarks, and one `mrloc process` run of a small rendered run. They
+// must stay byte-identical; a change to them needs an explanation in the commit that makes it.
+// MRLOC_UPDATE_GOLDEN=1 rewrites them (tests/data/golden/README.md).
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+#include "common/test_util.h"
+#include "datasets/sim/recorded_run.h"
+
+namespace mrloc {
+namespace {
+
+namespace fs = std::filesystem;
+using test::Q;
+using test::ReadText;
+using test::RunMrloc;
+
+bool Updating() {
+  const char* u = std::getenv("MRLOC_UPDATE_GOLDEN");
+  return u && std::string(u) == "1";
+}
+
+fs::path Golden(const std::string& rel) { return test::TestData("golden/" + rel); }
+
+// Compares `actual` with golden file `rel`, or writes it when updating.
+void ExpectGolden(const fs::path& actual, const std::string& rel) {
+  const std::string got = ReadText(actual);
+  ASSERT_FALSE(got.empty()) << actual;
+  if (Updating()) {
+    test::WriteText(Golden(rel), got);
+    return;
+  }
+  ASSERT_TRUE(fs::exists(Golden(rel))) << rel << " missing: run with MRLOC_UPDATE_GOLDEN=1";
+  EXPECT_EQ(got, ReadText(Golden(rel))) << "golden output changed: " << rel;
+}
+
+struct Case {
+  const char* set;       // under tests/data, or golden/sets
+  const char* name;      // directory under golden/expected
+  bool landmarks;
+};
+
+class GoldenEstimates : public ::testing::TestWithParam<Case> {};
+
+TEST_P(GoldenEstimates, EveryEstimatorUnchanged) {
+  const Case c = GetParam();
+  test::TempDir tmp;
+  for (const char* est : {"dr", "rpgo", "drpgo"}) {
+    const fs::path out = tmp / (std::string(est) + ".csv");
+    const auto r = RunMrloc("estimate " + Q(test::TestData(c.set)) + " --estimator " + est + " --out " + Q(out) +
+                            (c.landmarks ? " --landmarks" : "") + " -q");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    ExpectGolden(out, std::string("expected/") + c.name + "/" + est + ".csv");
+    if (std::string(est) == "drpgo")
+      ExpectGolden(tmp / "drpgo.comm.csv", std::string("expected/") + c.name + "/drpgo.comm.csv");
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Sets, GoldenEstimates,
+                         ::testing::Values(Case{"tiny", "tiny", false}, Case{"golden/sets/pose", "pose", false},
+                                           Case{"golden/sets/orientation", "orientation", false},
+                                           Case{"golden/sets/position", "position", false},
+                                           Case{"golden/sets/bearing", "bearing", false},
+                                           Case{"golden/sets/distance", "distance", false},
+                                           Case{"golden/sets/mrclam", "mrclam_landmarks", true}),
+                         [](const auto& p) { return std::string(p.param.name); });
+
+// The rendered run of tests/pipeline/test_process.cpp (11 steps, 2 robots, seed 42): every
+// stage's output that feeds the estimates, the estimates and the errors.
+TEST(GoldenProcess, RenderedRunUnchanged) {
+  test::TempDir tmp;
+  RecordedRunOptions o;
+  o.duration = 2;
+  o.camera_width = 320;
+  o.camera_height = 240;
+  o.camera_f = 300;
+  o.overhead_width = 640;
+  o.overhead_height = 480;
+  o.overhead_f = 400;
+  o.overhead_height_m = 3.0;
+  o.drop_fraction = 0.2;
+  SimulateRecordedRun(o, 42, tmp / "run");
+  const fs::path out = tmp / "out";
+  const auto r = RunMrloc("process " + Q(tmp / "run") + " --out " + Q(out) + " -q");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* v : {"pose", "orientation", "position", "bearing", "distance"}) {
+    for (const char* f : {"inter_robot.csv", "inter_time.csv", "initial.csv", "truth.csv"})
+      ExpectGolden(out / "measurements" / v / f, std::string("process/measurements/") + v + "/" + f);
+    for (const char* e : {"drpgo", "rpgo"})
+      ExpectGolden(out / "estimates" / (std::string(v) + "_" + e + ".csv"),
+                   std::string("process/estimates/") + v + "_" + e + ".csv");
+  }
+  ExpectGolden(out / "estimates" / "dr.csv", "process/estimates/dr.csv");
+  ExpectGolden(out / "errors.csv", "process/errors.csv");
+}
+
+}  // namespace
+}  // namespace mrloc
