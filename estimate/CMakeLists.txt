@@ -1,17 +1,20 @@
-# mrloc::estimate: Lie groups, the measurement graph, the estimator interface and estimators.
-# Depends on Eigen only (architecture.md).
+# mrloc::estimate: Lie groups, the measurement graph, the estimator interface, the registry and
+# the estimators. Depends on Eigen only (docs/architecture.md). Every file pair in estimators/ is
+# picked up by the glob, so adding an estimator needs no edit here.
+file(GLOB MRLOC_ESTIMATOR_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/estimators/*.cpp)
 add_library(mrloc_estimate
+  common/fields.cpp
   estimator.cpp
-  estimators/dr.cpp
-  estimators/drpgo.cpp
-  estimators/local_graph.cpp
-  estimators/rpgo.cpp
+  registry.cpp
+  ${MRLOC_ESTIMATOR_SOURCES}
   graph/cost.cpp
   graph/gate.cpp
   graph/graph.cpp
+  graph/linearization.cpp
   graph/measurement.cpp
   graph/measurement_set.cpp
   graph/project.cpp
+  graph/variant.cpp
   lie/se3.cpp
   lie/so3.cpp
   solvers/gradient_descent.cpp

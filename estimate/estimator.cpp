@@ -15,6 +15,19 @@ std::string_view ToString(Termination t) {
   return "unknown";
 }
 
+std::string DescribeTraits(const EstimatorTraits& t) {
+  std::string s;
+  auto add = [&](bool on, const char* name) {
+    if (on) s += (s.empty() ? "" : ", ") + std::string(name);
+  };
+  add(t.uses_inter_robot, "inter-robot");
+  add(t.uses_landmarks, "landmarks");
+  add(t.distributed, "distributed");
+  add(t.gives_covariance, "covariance");
+  add(t.gives_smoothed, "smoothed");
+  return s.empty() ? "none" : s;
+}
+
 RunResult RunEstimator(Estimator& estimator, const MeasurementSet& set,
                        const StepProgress& progress) {
   if (!set.landmark_rows.empty() && !estimator.UsesLandmarks())

@@ -1,4 +1,4 @@
-// The one interface every estimator implements (interfaces.md §3: causal estimates).
+// The one interface every estimator implements (docs/formats.md §3: causal estimates).
 //
 // A run is driven step by step, k = 0, 1, ..., K: each Step() receives the measurements of step
 // k only and returns every robot's pose as the estimator knows it at k. This fits all planned
@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "estimate/common/check.h"
 #include "estimate/graph/measurement_set.h"
 
 namespace mrloc {
@@ -51,6 +52,23 @@ struct StepInput {
   StepRows rows;
 };
 
+// Robot → its inter-time measurement T_{i(k-1) i(k)} in step `in`, for every key of `robots`
+// (a map keyed by robot id); empty at k = 0. CHECKs that each robot has one at k > 0 and that
+// no row names another robot. The one odometry lookup every estimator uses.
+template <typename RobotMap>
+std::map<int, const SE3*> OdometryOf(const StepInput& in, const RobotMap& robots) {
+  std::map<int, const SE3*> odometry;
+  MRLOC_CHECK(in.k > 0 || in.rows.inter_time.empty(), "inter-time rows at k = 0");
+  if (in.k == 0) return odometry;
+  for (const InterTimeRow& r : in.rows.inter_time) {
+    MRLOC_CHECK(robots.count(r.robot), "unknown robot " << r.robot);
+    odometry[r.robot] = &r.T_prev_curr;
+  }
+  for (const auto& entry : robots)
+    MRLOC_CHECK(odometry.count(entry.first), "no odometry for robot " << entry.first << " at " << in.k);
+  return odometry;
+}
+
 struct StepOutput {
   std::map<int, SE3> T_0i;            // robot → estimate of T_0i(k) as known at k
   std::vector<SolveSummary> solves;   // zero or more solves this step
@@ -58,20 +76,44 @@ struct StepOutput {
   long landmarks_gated = 0;           // landmark sightings left out by an outlier gate
 };
 
+// What the pipeline may rely on about an estimator (estimate/registry.h); process, batch,
+// reproduce and the plots decide from these, never from names.
+struct EstimatorTraits {
+  // false: the estimates do not depend on inter-robot rows (dead reckoning), so a variant that
+  // differs only in them gives the same result and is run once.
+  bool uses_inter_robot = true;
+  // Step() uses landmark sightings (edges to grounded nodes of known value, Sec. 8).
+  // RunEstimator refuses a set with landmark rows for an estimator that would ignore them.
+  bool uses_landmarks = false;
+  bool distributed = false;       // agents over the simulated channel; StepOutput.sent is filled
+  bool gives_covariance = false;  // reports a covariance per robot and step
+  bool gives_smoothed = false;    // Smoothed() returns a final trajectory
+};
+// "inter-robot, landmarks, distributed" (the traits that hold), or "none".
+std::string DescribeTraits(const EstimatorTraits& traits);
+
 class Estimator {
  public:
   virtual ~Estimator() = default;
   // The name used by `mrloc estimate --estimator`.
   virtual std::string Name() const = 0;
-  // Whether Step() uses landmark sightings (edges to grounded nodes of known value, Sec. 8).
-  // RunEstimator refuses a set with landmark rows for an estimator that would ignore them.
-  virtual bool UsesLandmarks() const { return false; }
+  virtual EstimatorTraits Traits() const = 0;
+  bool UsesLandmarks() const { return Traits().uses_landmarks; }
   // Starts a run from the k = 0 priors (initial.csv, Assumption 1).
   virtual void Reset(const std::map<int, SE3>& initial) = 0;
   // Consumes step k (called for k = 0, 1, ... in order, after Reset).
   virtual StepOutput Step(const StepInput& in) = 0;
   // A smoother's final trajectory after the last step; nullopt for causal-only estimators.
   virtual std::optional<PoseTable> Smoothed() const { return std::nullopt; }
+};
+
+// The base of every registered estimator: its name and traits are the class's kName and kTraits,
+// defined once (estimate/registry.h).
+template <typename Self>
+class RegisteredEstimator : public Estimator {
+ public:
+  std::string Name() const final { return std::string(Self::kName); }
+  EstimatorTraits Traits() const final { return Self::kTraits; }
 };
 
 // Everything one run produces.

@@ -41,51 +41,6 @@ fs::path RunPath(const BatchRequest& r, const Run& run) {
 
 }  // namespace
 
-MeasurementSet OnlyType(MeasurementSet set, MeasurementType type) {
-  if (type != MeasurementType::kPose) set = ProjectMeasurementSet(set, type);
-  std::erase_if(set.inter_robot, [&](const InterRobotRow& r) { return TypeOf(r.z) != type; });
-  return set;
-}
-
-bool VariantUsesLandmarks(const std::string& variant) {
-  return variant == "landmarks" || variant.ends_with("+landmarks");
-}
-
-namespace {
-// The variant without its "+landmarks" suffix.
-std::string VariantBase(const std::string& variant) {
-  constexpr std::string_view suffix = "+landmarks";
-  return variant.ends_with(suffix) ? variant.substr(0, variant.size() - suffix.size()) : variant;
-}
-}  // namespace
-
-void CheckVariant(const std::string& variant, const std::string& command) {
-  const std::string base = VariantBase(variant);
-  if (base == "landmarks" || (base == "as-is" && command == "batch") || ParseMeasurementType(base)) return;
-  throw UsageError(command + ": variant must be " + (command == "batch" ? "as-is, " : "") +
-                   "pose, orientation, position, bearing or distance, optionally with +landmarks, or "
-                   "landmarks, not '" + variant + "'");
-}
-
-MeasurementSet ApplyVariant(MeasurementSet set, const std::string& variant) {
-  const bool landmarks = VariantUsesLandmarks(variant);
-  const std::string base = VariantBase(variant);
-  if (landmarks && set.landmarks.empty())
-    throw InputError(set.source / "landmarks.csv", 0, "variant " + variant + " needs the landmark map (formats.md §2)");
-  if (!landmarks) set.landmark_rows.clear();
-  if (base == "landmarks") {
-    set.inter_robot.clear();
-  } else if (base != "as-is") {
-    const MeasurementType type = *ParseMeasurementType(base);
-    set = OnlyType(std::move(set), type);
-    // Landmark rows of the same type, so that a sighting recorded as several types (MR.CLAM:
-    // distance, bearing and position) counts once; a landmark has no pose or orientation.
-    if (IsPointType(type))
-      std::erase_if(set.landmark_rows, [&](const LandmarkRow& r) { return TypeOf(r.z) != type; });
-  }
-  return set;
-}
-
 namespace {
 
 MeasurementSet Variant(const fs::path& dir, const std::string& variant) {
@@ -230,14 +185,15 @@ std::string AggregateBatch(const BatchRequest& request) {
     std::vector<PlotSeries> series;
     bool drawn_dr = false;
     for (const auto& [name, rows] : groups) {
-      // Dead reckoning ignores inter-robot measurements: draw it once, as "dr" (with landmarks it
-      // is another estimate, drawn per landmark variant).
-      const bool is_dr = name.size() > 3 && name.compare(name.size() - 3, 3, "/dr") == 0 &&
-                         !VariantUsesLandmarks(name.substr(0, name.size() - 3));
+      // An estimator that ignores inter-robot rows (dr) gives the same curve on every variant:
+      // draw it once, under its name (with landmarks it is another estimate, drawn per variant).
+      const auto slash = name.find('/');
+      const std::string variant = name.substr(0, slash), estimator = name.substr(slash + 1);
+      const bool is_dr = !GetEstimator(estimator).traits.uses_inter_robot && !VariantUsesLandmarks(variant);
       if (is_dr && drawn_dr) continue;
       drawn_dr = drawn_dr || is_dr;
       PlotSeries ps;
-      ps.label = is_dr && request.variants.size() > 1 ? "dr" : name;
+      ps.label = is_dr && request.variants.size() > 1 ? estimator : name;
       for (const auto& r : rows) {
         if (r.point.id.robot != request.table_robot) continue;
         ps.x.push_back(r.point.id.k);
@@ -415,8 +371,7 @@ std::string RunTables(const TablesRequest& t) {
   r.variants.clear();
   r.estimators.clear();
   for (const auto& v : order) if (variants.count(v)) r.variants.push_back(v);
-  if (estimators.count("dr")) r.estimators.push_back("dr");
-  for (const auto& e : estimators) if (e != "dr") r.estimators.push_back(e);
+  r.estimators = InRegistryOrder({estimators.begin(), estimators.end()});
   return AggregateBatch(r);
 }
 

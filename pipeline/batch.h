@@ -16,7 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "estimate/graph/measurement_set.h"
+#include "estimate/graph/variant.h"
+#include "estimate/registry.h"
 #include "pipeline/commands.h"
 
 namespace mrloc {
@@ -26,7 +27,7 @@ struct BatchRequest {
   // processed first (mrloc process, cached) into OUT/sets/NAME
   std::vector<std::filesystem::path> trials;
   std::filesystem::path out;
-  std::vector<std::string> estimators{"dr", "drpgo"};
+  std::vector<std::string> estimators = DefaultEstimators();  // registered names (estimate/registry.h)
   // as-is | pose | orientation | position | bearing | distance, each optionally +landmarks, or
   // landmarks; empty = as-is for measurement sets, and pose plus the four projections when the
   // trials are recorded runs
@@ -48,20 +49,6 @@ struct BatchReport {
 };
 
 BatchReport RunBatch(const BatchRequest& request, const CommandIo& io);
-
-// The inter-robot rows of one type: pose rows projected to it (Knuth & Barooah Sec. 6), rows of
-// other types dropped. Batch and process variants are this; `mrloc project` keeps other rows.
-MeasurementSet OnlyType(MeasurementSet set, MeasurementType type);
-
-// Variants (batch, process): TYPE, TYPE+landmarks, landmarks, and for batch as-is(+landmarks).
-bool VariantUsesLandmarks(const std::string& variant);
-// UsageError for an unknown variant; `command` is "batch" or "process".
-void CheckVariant(const std::string& variant, const std::string& command);
-// The set a variant runs on: TYPE keeps the inter-robot rows of TYPE (pose rows projected) and no
-// landmark rows; TYPE+landmarks adds the landmark rows of TYPE (all of them for pose and
-// orientation, which a point cannot give); landmarks keeps every landmark row and no inter-robot
-// row. A landmark variant of a set without landmarks.csv is an InputError.
-MeasurementSet ApplyVariant(MeasurementSet set, const std::string& variant);
 
 // mrloc tables DIR: regenerates summary.csv/md/tex and bias.png/std.png of a batch directory from
 // its per-trial results (DIR/trials.csv, DIR/runs/...), e.g. with other steps or another robot.

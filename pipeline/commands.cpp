@@ -16,6 +16,7 @@
 #include "estimate/common/error.h"
 #include "estimate/graph/project.h"
 #include "evaluate/errors.h"
+#include "estimate/registry.h"
 #include "pipeline/config.h"
 #include "pipeline/run.h"
 #include "datasets/sim/recorded_run.h"
@@ -48,6 +49,21 @@ bool SamePath(const fs::path& a, const fs::path& b) {
 
 }  // namespace
 
+std::string ListEstimators() {
+  std::string s;
+  for (const EstimatorEntry& e : Estimators()) {
+    s += std::string(e.name) + ": " + std::string(e.description) + "\n";
+    s += "  traits: " + DescribeTraits(e.traits) + "\n";
+    s += std::string("  run by default: ") + (e.run_by_default ? "yes" : "no") + "\n";
+    std::istringstream opts(MakeEstimator(std::string(e.name), std::nullopt).options_yaml);
+    std::string line;
+    std::getline(opts, line);  // "NAME:"
+    s += "  options:" + (line.ends_with("{}") ? std::string(" {}") : std::string()) + "\n";
+    while (std::getline(opts, line)) s += "  " + line + "\n";
+  }
+  return s;
+}
+
 fs::path BesidePath(const fs::path& out, const std::string& suffix) {
   fs::path p = out;
   if (p.extension() == ".csv") p.replace_extension();
@@ -59,7 +75,7 @@ EstimateReport RunEstimate(const EstimateRequest& request, const CommandIo& io) 
   ConfiguredEstimator configured = MakeEstimator(request.estimator, request.config);
   MeasurementSet set = ReadMeasurementSet(request.meas_dir);
   if (request.landmarks && set.landmarks.empty())
-    throw InputError(request.meas_dir / "landmarks.csv", 0, "missing: --landmarks needs the landmark map (formats.md §2)");
+    throw InputError(request.meas_dir / "landmarks.csv", 0, "missing: --landmarks needs the landmark map (docs/formats.md §2)");
   if (!request.landmarks) set.landmark_rows.clear();
   EstimateReport report;
   report.robots = static_cast<int>(set.initial.size());
@@ -161,7 +177,7 @@ ProjectReport RunProject(const ProjectRequest& request) {
     (TypeOf(row.z) == MeasurementType::kPose ? report.projected : report.kept)++;
   }
   fs::create_directories(request.out);
-  // The other files are copied byte for byte (interfaces.md §4).
+  // The other files are copied byte for byte (docs/formats.md §4).
   for (const char* name : {"initial.csv", "inter_time.csv", "truth.csv", "meta.yaml", "landmarks.csv", "inter_landmark.csv"}) {
     const fs::path src = request.meas_dir / name;
     std::error_code ec;

@@ -37,6 +37,10 @@ struct EstimateReport {
 };
 EstimateReport RunEstimate(const EstimateRequest& request, const CommandIo& io);
 
+// mrloc estimate --list: every registered estimator with its description, traits and options at
+// their defaults (YAML-like text).
+std::string ListEstimators();
+
 // The file written beside OUT: "est.csv" → "est.<suffix>" (".csv" replaced, else appended).
 std::filesystem::path BesidePath(const std::filesystem::path& out, const std::string& suffix);
 

@@ -19,30 +19,24 @@
 
 #include "datasets/sim/simulator.h"
 #include "estimate/estimator.h"
+#include "estimate/registry.h"
 
 namespace mrloc {
-
-// Estimator names with a one-line description, in the order `mrloc estimate --help` lists them.
-struct EstimatorInfo {
-  std::string name;
-  std::string description;
-};
-const std::vector<EstimatorInfo>& KnownEstimators();
 
 struct ConfiguredEstimator {
   std::unique_ptr<Estimator> estimator;
   std::string options_yaml;  // "NAME:\n  key: value\n..." with every value in effect
 };
 
-// Builds estimator `name` with defaults overridden by section `name` of `config` (if given).
-// Unknown name: UsageError listing the known ones.
+// Builds estimator `name` (estimate/registry.h) with defaults overridden by section `name` of
+// `config` (if given). Unknown name: UsageError listing the known ones.
 ConfiguredEstimator MakeEstimator(const std::string& name,
                                   const std::optional<std::filesystem::path>& config);
 
 // Section "simulate" of `config` over the defaults of SimOptions; `overrides` (key, value)
 // replace keys of the section first, with the same checks (a study's sweep).
-SimOptions LoadSimulateOptions(const std::filesystem::path& config,
-                               const std::vector<std::pair<std::string, std::string>>& overrides = {});
+using Overrides = std::vector<std::pair<std::string, std::string>>;
+SimOptions LoadSimulateOptions(const std::filesystem::path& config, const Overrides& overrides = {});
 std::string SimulateOptionsYaml(const SimOptions& options);
 
 // A Monte Carlo study (`mrloc reproduce`): section "study".
@@ -52,7 +46,7 @@ struct StudyOptions {
   std::int64_t seed = 1;                      // master seed; trial t uses TrialSeed(seed, t)
   std::string sweep;                          // a "simulate" key varied across runs, or empty
   std::vector<std::string> values;            // its values (one run each)
-  std::vector<std::string> estimators{"dr", "drpgo"};
+  std::vector<std::string> estimators = DefaultEstimators();  // registered names (estimate/registry.h)
   std::vector<std::string> variants{"as-is"}; // as batch: as-is or pose-row projections
   int robot = 1;                              // the robot plotted and tabulated
   std::vector<int> table_steps;               // steps of summary.md; empty = 0, K/4, ..., K
@@ -60,6 +54,19 @@ struct StudyOptions {
   int bootstrap = 200;                        // bootstrap replicates of the 95% intervals
 
   void Validate() const;
+  void VisitFields(FieldVisitor& v) {
+    v("title", title);
+    v("trials", trials);
+    v("seed", seed);
+    v("sweep", sweep);
+    v("values", values);
+    v("estimators", estimators);
+    v("variants", variants);
+    v("robot", robot);
+    v("table_steps", table_steps);
+    v("metrics", metrics);
+    v("bootstrap", bootstrap);
+  }
 };
 StudyOptions LoadStudyOptions(const std::filesystem::path& config);
 std::string StudyOptionsYaml(const StudyOptions& options);

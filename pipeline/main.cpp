@@ -14,6 +14,7 @@
 #include "datasets/adapters/mrclam.h"
 #include "pipeline/progress.h"
 #include "pipeline/reproduce.h"
+#include "estimate/registry.h"
 
 namespace {
 
@@ -21,7 +22,13 @@ using namespace mrloc;
 
 std::string EstimatorList() {
   std::string s;
-  for (const auto& e : KnownEstimators()) s += "\n  " + e.name + ": " + e.description;
+  for (const auto& e : Estimators()) s += "\n  " + std::string(e.name) + ": " + std::string(e.description);
+  return s;
+}
+
+std::string DefaultList() {
+  std::string s;
+  for (const auto& n : DefaultEstimators()) s += (s.empty() ? "" : ",") + n;
   return s;
 }
 
@@ -42,9 +49,11 @@ int Main(int argc, char** argv) {
   auto* c_est = app.add_subcommand(
       "estimate", "Run one estimator on a measurement set; writes the causal estimates (k,robot,"
                   "pose), and beside them OUT.summary.yaml with the options in effect.");
-  c_est->add_option("MEAS_DIR", est.meas_dir, "measurement set directory")->required();
-  c_est->add_option("--estimator", est.estimator, "estimator name:" + EstimatorList())->required();
-  c_est->add_option("--out", est.out, "estimates CSV to write")->required();
+  bool est_list = false;
+  c_est->add_flag("--list", est_list, "print every estimator with its description, traits and options, and exit");
+  c_est->add_option("MEAS_DIR", est.meas_dir, "measurement set directory (required)");
+  c_est->add_option("--estimator", est.estimator, "estimator name (required):" + EstimatorList());
+  c_est->add_option("--out", est.out, "estimates CSV to write (required)");
   c_est->add_option("--config", est_config, "YAML file; section NAME overrides the options");
   c_est->add_flag("--landmarks", est.landmarks,
                   "use the set's landmark sightings (landmarks.csv, inter_landmark.csv) as edges to "
@@ -90,7 +99,7 @@ int Main(int argc, char** argv) {
                "bias, std and RMS across trials with 95% bootstrap intervals (summary.csv, summary.md).");
   c_batch->add_option("TRIAL_DIR", batch.trials, "measurement sets with truth.csv, or recorded run directories (run.yaml)")->required();
   c_batch->add_option("--out", batch.out, "output directory")->required();
-  c_batch->add_option("--estimators", batch.estimators, "estimators to run (default dr,drpgo)")->delimiter(',');
+  c_batch->add_option("--estimators", batch.estimators, "estimators to run (default " + DefaultList() + ")")->delimiter(',');
   c_batch->add_option("--variants", batch.variants,
                       "as-is (default for measurement sets), or pose/orientation/position/bearing/distance "
                       "(default for recorded runs: all five); +landmarks adds the landmark sightings "
@@ -168,7 +177,7 @@ int Main(int argc, char** argv) {
                  "report.md and paths.png. Cached: a stage reruns only when its inputs changed (docs/run-format.md).");
   c_process->add_option("RUN_DIR", proc.run_dir, "run directory with run.yaml")->required();
   c_process->add_option("--out", proc.out, "output directory")->required();
-  c_process->add_option("--estimators", proc.estimators, "estimators (default dr,drpgo,rpgo)")->delimiter(',');
+  c_process->add_option("--estimators", proc.estimators, "estimators (default " + DefaultList() + ")")->delimiter(',');
   c_process->add_option("--variants", proc.variants,
                         "measurement types (default pose,orientation,position,bearing,distance); "
                         "TYPE+landmarks or landmarks to use the landmark sightings")->delimiter(',');
@@ -212,7 +221,11 @@ int Main(int argc, char** argv) {
   static std::ostream null_stream(nullptr);
   std::ostream& info = quiet ? null_stream : std::cerr;
 
-  if (c_est->parsed()) {
+  if (c_est->parsed() && est_list) {
+    std::cout << ListEstimators();
+  } else if (c_est->parsed()) {
+    if (est.meas_dir.empty() || est.estimator.empty() || est.out.empty())
+      throw UsageError("estimate: MEAS_DIR, --estimator and --out are required (or --list)");
     if (!est_config.empty()) est.config = est_config;
     const EstimateReport r = RunEstimate(est, io);
     info << "mrloc estimate: " << est.estimator << " on " << r.robots << " robots x "

@@ -170,7 +170,7 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
         throw InputError(run.Path(run.targets), 0, "robot " + std::to_string(r.id) + " has images but no T_body_cam");
       check_images(r.camera, r.images);
     }
-    if (run.truth_source == "overhead") {
+    if (run.truth_source == TruthSource::kOverhead) {
       ReadOverhead(run.Path(run.truth_pose));
       check_images(run.truth_camera, run.truth_images);
     }
@@ -198,7 +198,7 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
       int reach = std::numeric_limits<int>::max();
       std::vector<std::string> warnings;
       for (const auto& r : run.robots) {
-        const auto kind = r.odometry_type == "ticks" ? OdometryKind::kTicks : OdometryKind::kVelocity;
+        const OdometryKind kind = r.odometry_type;
         auto samples = ReadOdometry(run.Path(r.odometry), kind);
         if (samples.size() < 2) throw InputError(run.Path(r.odometry), 0, "needs at least two samples");
         OdometryIntegrator it(kind, r.wheel, std::move(samples));
@@ -308,7 +308,7 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
     const fs::path dir = stages / "truth";
     Fingerprint fp;
     fp.Add("truth v1").Add(options_fp).Add(std::to_string(steps));
-    if (run.truth_source == "overhead") {
+    if (run.truth_source == TruthSource::kOverhead) {
       fp.File(run.Path(run.truth_camera)).File(run.Path(run.truth_pose)).File(run.Path(run.targets));
       fp.ImageList(run.Path(run.truth_images));
     } else {
@@ -318,7 +318,7 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
     if (!cached) {
       fs::create_directories(dir);
       std::string warnings;
-      if (run.truth_source == "overhead") {
+      if (run.truth_source == TruthSource::kOverhead) {
         DetectRequest d = base;
         d.images_csv = run.Path(run.truth_images);
         d.camera = run.Path(run.truth_camera);
@@ -385,7 +385,7 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
     }
     LoadWarnings(dir, &rep.warnings);
     upstream.Add(read_fp(dir));
-    stage_done("ground truth (" + run.truth_source + ")", cached, timer);
+    stage_done("ground truth (" + std::string(NameOf(run.truth_source)) + ")", cached, timer);
   }
 
   // 4. Assemble the measurement set (and 5. its projections), unless nothing upstream changed.
@@ -522,17 +522,19 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
   }
   if (!req.estimate) return rep;
 
-  // 6. Estimators: dr once (it ignores inter-robot measurements) and on every landmark variant,
-  // the others on every variant.
+  // 6. Estimators: one that ignores inter-robot rows (dr) once, and on every landmark variant
+  // if it uses landmarks; the others on every variant.
   struct Task {
     std::string variant, estimator;
     fs::path out;
   };
   std::vector<Task> tasks;
   for (const auto& e : req.estimators) {
-    if (e == "dr") tasks.push_back({"-", e, req.out / "estimates" / "dr.csv"});
+    const EstimatorTraits traits = GetEstimator(e).traits;
+    if (!traits.uses_inter_robot) tasks.push_back({"-", e, req.out / "estimates" / (e + ".csv")});
     for (const auto& v : req.variants)
-      if (e != "dr" || VariantUsesLandmarks(v)) tasks.push_back({v, e, req.out / "estimates" / (v + "_" + e + ".csv")});
+      if (traits.uses_inter_robot || (traits.uses_landmarks && VariantUsesLandmarks(v)))
+        tasks.push_back({v, e, req.out / "estimates" / (v + "_" + e + ".csv")});
   }
   {
     Timer timer;
@@ -624,9 +626,11 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
         md << buf;
       }
       md << "\n";
-      if (t.estimator == "dr" || t.estimator == "drpgo") {
+      // Drawn: the non-cooperative baseline and the distributed estimates.
+      const EstimatorTraits traits = GetEstimator(t.estimator).traits;
+      if (!traits.uses_inter_robot || traits.distributed) {
         PlotSeries s;
-        s.label = t.variant == "-" ? "dead reckoning" : t.estimator + ", " + t.variant;
+        s.label = t.variant == "-" ? t.estimator : t.estimator + ", " + t.variant;
         for (int k = 0; k <= K; ++k) {
           const auto it = est.find(PoseId{req.plot_robot, k});
           if (it == est.end()) continue;
@@ -648,7 +652,7 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
            << "Run `" << req.run_dir.string() << "`: " << run.robots.size() << " robots, " << steps << " steps of "
            << FormatDouble(run.dt) << " s, " << rep.inter_robot_rows << " inter-robot measurements, "
            << (rep.landmark_rows ? std::to_string(rep.landmark_rows) + " landmark measurements, " : std::string())
-           << rep.truth_rows << " ground-truth poses (" << run.truth_source << ").\n\n"
+           << rep.truth_rows << " ground-truth poses (" << NameOf(run.truth_source) << ").\n\n"
            << "Position errors against ground truth (final step and mean over steps):\n\n"
            << rep.markdown << "\n![paths of robot " << req.plot_robot << "](paths.png)\n\n";
     report << "## Warnings (" << rep.warnings.size() << ")\n\n";

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "estimate/registry.h"
 #include "pipeline/commands.h"
 
 namespace mrloc {
@@ -16,7 +17,7 @@ namespace mrloc {
 struct ProcessRequest {
   std::filesystem::path run_dir;
   std::filesystem::path out;
-  std::vector<std::string> estimators{"dr", "drpgo", "rpgo"};
+  std::vector<std::string> estimators = DefaultEstimators();  // registered names (estimate/registry.h)
   // pose (the relative poses as measured) and their projections
   std::vector<std::string> variants{"pose", "orientation", "position", "bearing", "distance"};
   std::optional<std::filesystem::path> config;  // estimator sections

@@ -136,18 +136,19 @@ ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& i
   }
   WriteFileAtomic(report.out / "summary.csv", csv);
 
-  // Curves: one per (value, estimator, variant); dead reckoning uses no inter-robot row, so it is
-  // drawn once, for the first value, unless the sweep changes the robots' motion.
+  // Curves: one per (value, estimator, variant); an estimator that uses no inter-robot row (dr)
+  // is drawn once, for the first value, unless the sweep changes the robots' motion.
   const bool dr_once = study.sweep == "type" || study.sweep == "meas_kappa" || study.sweep == "range" ||
                        study.sweep == "drop_fraction" || study.sweep == "meas_trans_sigma";
   std::map<std::string, std::pair<std::vector<double>, std::array<std::vector<double>, 3>>> curves;
   std::vector<std::string> order;
+  auto no_inter_robot = [](const std::string& e) { return !GetEstimator(e).traits.uses_inter_robot; };
   for (const auto& r : all) {
     if (r.robot != study.robot) continue;
-    if (dr_once && r.estimator == "dr" && r.value != values.front()) continue;
+    if (dr_once && no_inter_robot(r.estimator) && r.value != values.front()) continue;
     std::string label = r.estimator;
     if (r.variant != "as-is") label = r.variant + " " + label;
-    if (!r.value.empty() && !(dr_once && r.estimator == "dr")) label = study.sweep + "=" + r.value + " " + label;
+    if (!r.value.empty() && !(dr_once && no_inter_robot(r.estimator))) label = study.sweep + "=" + r.value + " " + label;
     if (!curves.count(label)) order.push_back(label);
     auto& c = curves[label];
     c.first.push_back(r.k);

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "datasets/odometry/diff_drive.h"
+#include "estimate/common/fields.h"
 #include "datasets/sim/recorded_run.h"
 
 namespace mrloc {
@@ -15,12 +16,36 @@ struct RunRobotConfig {
   std::string camera;                 // intrinsics YAML of its onboard camera (optional)
   std::string images;                 // its images.csv (t,file), optional
   std::string odometry;               // its wheel odometry CSV (required)
-  std::string odometry_type = "ticks";  // ticks (t,left_ticks,right_ticks) | velocity (t,v,omega)
+  OdometryKind odometry_type = OdometryKind::kTicks;  // ticks (t,left_ticks,right_ticks) | velocity (t,v,omega)
   WheelOdometryParams wheel;          // geometry and noise model
   std::string gyro;                   // optional yaw-rate stream t,omega_z
   double gyro_sigma = 0.005;          // rad/s/√Hz: var(∫ω dt over Δt) = gyro_sigma²·Δt
   std::string visual_odometry;        // optional t0,t1,x,y,theta,var_x,var_y,var_theta
+
+  // One entry of run.yaml's robots list (docs/run-format.md).
+  void VisitFields(FieldVisitor& v) {
+    v("id", id);
+    v("camera", camera);
+    v("images", images);
+    v("odometry", odometry);
+    v("odometry_type", odometry_type);
+    v("wheel_radius", wheel.wheel_radius);
+    v("track_width", wheel.track_width);
+    v("ticks_per_rev", wheel.ticks_per_rev);
+    v("k_wheel", wheel.k_wheel);
+    v("k_yaw", wheel.k_yaw);
+    v("k_yaw_per_m", wheel.k_yaw_per_m);
+    v("max_gap", wheel.max_gap);
+    v("gyro", gyro);
+    v("gyro_sigma", gyro_sigma);
+    v("visual_odometry", visual_odometry);
+  }
 };
+
+// Where ground truth comes from.
+enum class TruthSource { kOverhead, kFile };
+inline constexpr std::string_view kTruthSourceNames[] = {"overhead", "file"};
+inline std::span<const std::string_view> EnumNames(TruthSource) { return kTruthSourceNames; }
 
 struct RunConfig {
   std::filesystem::path dir;          // the run directory; relative paths are resolved against it
@@ -33,11 +58,33 @@ struct RunConfig {
   std::string relative;               // precomputed inter-robot measurements (optional)
   std::string landmarks;              // landmark map landmark,x,y,z in the world frame (optional)
   std::string landmark_relative;      // landmark sightings, as relative.csv with `landmark` (optional)
-  std::string truth_source = "file";  // overhead | file
+  TruthSource truth_source = TruthSource::kFile;  // overhead | file
   std::string truth_camera, truth_pose, truth_images;  // overhead: camera, pose file, images.csv
   std::string truth_file;             // file: t,robot,x,y,z,qw,qx,qy,qz or t,robot,x,y,heading
   double body_z = 0;                  // overhead: height of the body frames
   std::vector<RunRobotConfig> robots;
+
+  // Section `run` of run.yaml.
+  void VisitRunFields(FieldVisitor& v) {
+    v("name", name);
+    v("dt", dt);
+    v("t0", t0);
+    v("steps", steps);
+    v("tolerance", tolerance);
+    v("targets", targets);
+    v("relative", relative);
+    v("landmarks", landmarks);
+    v("landmark_relative", landmark_relative);
+  }
+  // Section `ground_truth` of run.yaml.
+  void VisitTruthFields(FieldVisitor& v) {
+    v("source", truth_source);
+    v("camera", truth_camera);
+    v("pose", truth_pose);
+    v("images", truth_images);
+    v("file", truth_file);
+    v("body_z", body_z);
+  }
 
   std::filesystem::path Path(const std::string& rel) const {
     if (rel.empty()) return {};

@@ -3,6 +3,9 @@
 // optional fusion of a gyro (yaw rate) stream by covariance weighting.
 #pragma once
 
+#include <span>
+#include <string_view>
+
 #include <Eigen/Core>
 #include <filesystem>
 #include <string>
@@ -16,6 +19,8 @@ enum class OdometryKind {
   kTicks,     // t,left_ticks,right_ticks: cumulative encoder counts
   kVelocity,  // t,v,omega: forward speed (m/s) and yaw rate (rad/s), held until the next sample
 };
+inline constexpr std::string_view kOdometryKindNames[] = {"ticks", "velocity"};
+inline std::span<const std::string_view> EnumNames(OdometryKind) { return kOdometryKindNames; }
 
 struct WheelOdometryParams {
   double wheel_radius = 0.0975;  // m (Pioneer P3-DX)

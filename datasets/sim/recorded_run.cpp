@@ -44,7 +44,6 @@ void RecordedRunOptions::Validate() const {
   if (overhead_width < 64 || overhead_height < 48 || !(overhead_f > 0) || !(overhead_height_m > 1)) fail("overhead camera");
   if (overhead_every < 1) fail("overhead_every must be >= 1");
   if (!(drop_fraction >= 0) || drop_fraction >= 1) fail("drop_fraction must be in [0, 1)");
-  if (image_format != "png" && image_format != "jpg") fail("image_format must be png or jpg");
   if (jpeg_quality < 10 || jpeg_quality > 100) fail("jpeg_quality must be in [10, 100]");
   if (!(tag_size > 0) || !(top_tag_size > 0)) fail("tag sizes must be positive");
 }
@@ -151,9 +150,9 @@ RecordedRunReport SimulateRecordedRun(const RecordedRunOptions& o, std::uint64_t
   rep.steps = steps;
   TagFamily family("tag36h11");
   Renderer onboard(cam), overhead(ocam);
-  const std::string ext = "." + o.image_format;
+  const std::string ext = "." + std::string(NameOf(o.image_format));
   std::vector<int> params;
-  if (o.image_format == "jpg") params = {cv::IMWRITE_JPEG_QUALITY, o.jpeg_quality};
+  if (o.image_format == ImageFormat::kJpg) params = {cv::IMWRITE_JPEG_QUALITY, o.jpeg_quality};
   auto floor_quad = [&] {
     return PlainQuad(o.speed * t_end + 8, (R - 1) * o.spacing + 8, 150,
                      SE3(SO3(), Vec3(0.5 * o.speed * t_end, 0.5 * (R - 1) * o.spacing, 0)));

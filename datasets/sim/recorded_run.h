@@ -5,11 +5,17 @@
 // datasets/render; every file is in the formats mrloc reads.
 #pragma once
 
+#include "estimate/common/fields.h"
+
 #include <cstdint>
 #include <filesystem>
 #include <string>
 
 namespace mrloc {
+
+enum class ImageFormat { kPng, kJpg };
+inline constexpr std::string_view kImageFormatNames[] = {"png", "jpg"};
+inline std::span<const std::string_view> EnumNames(ImageFormat) { return kImageFormatNames; }
 
 struct RecordedRunOptions {
   int robots = 2;                 // robots side by side, `spacing` apart, all driving along world x
@@ -40,12 +46,43 @@ struct RecordedRunOptions {
   // Images
   double image_noise = 2.0;       // grey levels
   double image_blur = 0.5;        // px
-  std::string image_format = "png";  // png | jpg
+  ImageFormat image_format = ImageFormat::kPng;  // png | jpg
   int jpeg_quality = 90;
   double tag_size = 0.16;         // side tags of each robot's box target, m
   double top_tag_size = 0.20;     // the top tag, for the overhead camera, m
 
   void Validate() const;          // throws UsageError
+  // The fields above, for config files and the values in effect (estimate/common/fields.h).
+  void VisitFields(FieldVisitor& v) {
+    v("robots", robots);
+    v("duration", duration);
+    v("dt", dt);
+    v("speed", speed);
+    v("spacing", spacing);
+    v("yaw_rate_sigma", yaw_rate_sigma);
+    v("speed_jitter", speed_jitter);
+    v("wheel_radius", wheel_radius);
+    v("track_width", track_width);
+    v("ticks_per_rev", ticks_per_rev);
+    v("radius_error", radius_error);
+    v("slip_k", slip_k);
+    v("encoder_rate", encoder_rate);
+    v("camera_width", camera_width);
+    v("camera_height", camera_height);
+    v("camera_f", camera_f);
+    v("drop_fraction", drop_fraction);
+    v("overhead_width", overhead_width);
+    v("overhead_height", overhead_height);
+    v("overhead_f", overhead_f);
+    v("overhead_height_m", overhead_height_m);
+    v("overhead_every", overhead_every);
+    v("image_noise", image_noise);
+    v("image_blur", image_blur);
+    v("image_format", image_format);
+    v("jpeg_quality", jpeg_quality);
+    v("tag_size", tag_size);
+    v("top_tag_size", top_tag_size);
+  }
 };
 
 struct RecordedRunReport {

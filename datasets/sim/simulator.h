@@ -29,6 +29,7 @@
 #include <cstdint>
 #include <string>
 
+#include "estimate/common/fields.h"
 #include "estimate/graph/measurement_set.h"
 
 namespace mrloc {
@@ -63,6 +64,35 @@ struct SimOptions {
 
   // Throws UsageError naming the first bad field.
   void Validate() const;
+  // The fields above, for config files and the values in effect (estimate/common/fields.h).
+  void VisitFields(FieldVisitor& v) {
+    v("robots", robots);
+    v("steps", steps);
+    v("dt", dt);
+    v("path", path);
+    v("speed", speed);
+    v("radius", radius);
+    v("spacing", spacing);
+    v("climb", climb);
+    v("amplitude", amplitude);
+    v("period", period);
+    v("path_seed", path_seed);
+    v("range", range);
+    v("drop_fraction", drop_fraction);
+    v("neighbour_seed", neighbour_seed);
+    v("both_directions", both_directions);
+    v("type", type);
+    v("rotation_noise", rotation_noise);
+    v("odom_rot_sigma", odom_rot_sigma);
+    v("meas_rot_sigma", meas_rot_sigma);
+    v("odom_kappa", odom_kappa);
+    v("meas_kappa", meas_kappa);
+    v("odom_trans_sigma", odom_trans_sigma);
+    v("meas_trans_sigma", meas_trans_sigma);
+    v("distance_sigma", distance_sigma);
+    v("initial_rot_sigma", initial_rot_sigma);
+    v("initial_trans_sigma", initial_trans_sigma);
+  }
 };
 
 // The true trajectory T_0i(k) of every robot, k = 0..K. `seed` drives the random paths

@@ -21,13 +21,22 @@ struct DeadReckoningOptions {
   double landmark_gate = 0;
 
   void Validate() const;
+  void VisitFields(FieldVisitor& v) {
+    descent.VisitFields(v);
+    v("landmark_gate", landmark_gate);
+  }
 };
 
-class DeadReckoning final : public Estimator {
+class DeadReckoning final : public RegisteredEstimator<DeadReckoning> {
  public:
+  static constexpr std::string_view kName = "dr";
+  static constexpr std::string_view kDescription =
+      "dead reckoning: compose initial.csv with the inter-time measurements";
+  static constexpr EstimatorTraits kTraits{.uses_inter_robot = false, .uses_landmarks = true};
+  static constexpr bool kRunByDefault = true;
+  using Options = DeadReckoningOptions;
+
   explicit DeadReckoning(DeadReckoningOptions options = {});
-  std::string Name() const override { return "dr"; }
-  bool UsesLandmarks() const override { return true; }
   void Reset(const std::map<int, SE3>& initial) override;
   StepOutput Step(const StepInput& in) override;
 

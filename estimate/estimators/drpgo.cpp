@@ -26,13 +26,9 @@ void DrpgoAgent::Predict(int k, const SE3* T_prev_curr) {
 }
 
 long DrpgoAgent::SeeLandmarks(std::span<const LandmarkRow> own, double gate) {
-  long gated = 0;
-  for (const LandmarkRow& r : own) {
+  for (const LandmarkRow& r : own)
     MRLOC_CHECK(r.observer == robot_ && r.k == k_, "row not robot " << robot_ << "'s at " << k_);
-    if (LandmarkGatePasses(r, T_0i_, gate)) landmarks_.push_back(r);
-    else ++gated;
-  }
-  return gated;
+  return GateLandmarks(own, [&](int) -> const SE3& { return T_0i_; }, gate, &landmarks_);
 }
 
 void DrpgoAgent::SendMeasurements(std::span<const InterRobotRow> own,
@@ -111,17 +107,8 @@ StepOutput Drpgo::Step(const StepInput& in) {
   MRLOC_CHECK(in.k == next_k_, "step " << in.k << " out of order");
   ++next_k_;
   // 1. Priors T̂_0j(k).
-  std::map<int, const SE3*> odometry;
-  for (const InterTimeRow& r : in.rows.inter_time) odometry[r.robot] = &r.T_prev_curr;
-  for (auto& [robot, agent] : agents_) {
-    const SE3* z = nullptr;
-    if (in.k > 0) {
-      auto it = odometry.find(robot);
-      MRLOC_CHECK(it != odometry.end(), "no odometry for robot " << robot << " at " << in.k);
-      z = it->second;
-    }
-    agent.Predict(in.k, z);
-  }
+  const auto odometry = OdometryOf(in, agents_);
+  for (auto& [robot, agent] : agents_) agent.Predict(in.k, in.k > 0 ? odometry.at(robot) : nullptr);
   // 2. Exchange: own measurements, then replies.
   std::map<int, std::vector<InterRobotRow>> own;
   for (const InterRobotRow& r : in.rows.inter_robot) own[r.observer].push_back(r);

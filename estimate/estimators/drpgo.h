@@ -37,6 +37,10 @@ struct DrpgoOptions {
   double landmark_gate = 0;
 
   void Validate() const;
+  void VisitFields(FieldVisitor& v) {
+    descent.VisitFields(v);
+    v("landmark_gate", landmark_gate);
+  }
 };
 
 // What robot `from` sends robot `to` at step k: its estimate T̂_0from(k), and the inter-robot
@@ -89,11 +93,16 @@ class DrpgoAgent {
   std::vector<int> sent_to_;
 };
 
-class Drpgo final : public Estimator {
+class Drpgo final : public RegisteredEstimator<Drpgo> {
  public:
+  static constexpr std::string_view kName = "drpgo";
+  static constexpr std::string_view kDescription =
+      "distributed RPGO: each robot solves its local graph G_i(k) (Sec. 4)";
+  static constexpr EstimatorTraits kTraits{.uses_landmarks = true, .distributed = true};
+  static constexpr bool kRunByDefault = true;
+  using Options = DrpgoOptions;
+
   explicit Drpgo(DrpgoOptions options = {});
-  std::string Name() const override { return "drpgo"; }
-  bool UsesLandmarks() const override { return true; }
   void Reset(const std::map<int, SE3>& initial) override;
   StepOutput Step(const StepInput& in) override;
 

@@ -22,25 +22,49 @@
 
 namespace mrloc {
 
+enum class RpgoSolver { kLevenbergMarquardt, kGradientDescent };
+inline constexpr std::string_view kRpgoSolverNames[] = {"levenberg_marquardt", "gradient_descent"};
+inline std::span<const std::string_view> EnumNames(RpgoSolver) { return kRpgoSolverNames; }
+
 struct RpgoOptions {
-  std::string solver = "levenberg_marquardt";  // "levenberg_marquardt" or "gradient_descent"
-  double epsilon = 1e-9;                       // stop when ‖grad f‖ ≤ ε, for either solver
-  int max_iterations = 0;                      // 0: the solver's default (LM 200, GD 100000)
-  GradientDescentOptions descent;              // gradient descent: alpha, beta, sigma (gradient_descent.h)
+  RpgoSolver solver = RpgoSolver::kLevenbergMarquardt;  // levenberg_marquardt | gradient_descent
+  double epsilon = 1e-9;        // stop when ‖grad f‖ ≤ ε, for either solver
+  int max_iterations = 0;       // 0: the solver's default (LM 200, GD 100000)
+  double alpha = GradientDescentOptions{}.alpha;                 // gradient descent: Armijo α
+  double beta = GradientDescentOptions{}.beta;                   // gradient descent: Armijo β
+  double sigma = GradientDescentOptions{}.sigma;                 // gradient descent: Armijo σ
+  int max_backtracks = GradientDescentOptions{}.max_backtracks;  // gradient descent: halvings
+  double initial_lambda = LevenbergMarquardtOptions{}.initial_lambda;  // LM: initial damping
   // rad; > 0: leave out landmark sightings whose direction is further than this from the one
   // predicted by the robot's warm start (graph/gate.h); 0: use every sighting, as the paper does
   double landmark_gate = 0;
 
   void Validate() const;
+  void VisitFields(FieldVisitor& v) {
+    v("solver", solver);
+    v("epsilon", epsilon);
+    v("max_iterations", max_iterations);
+    v("alpha", alpha);
+    v("beta", beta);
+    v("sigma", sigma);
+    v("max_backtracks", max_backtracks);
+    v("initial_lambda", initial_lambda);
+    v("landmark_gate", landmark_gate);
+  }
   GradientDescentOptions Gd() const;
   LevenbergMarquardtOptions Lm() const;
 };
 
-class Rpgo final : public Estimator {
+class Rpgo final : public RegisteredEstimator<Rpgo> {
  public:
+  static constexpr std::string_view kName = "rpgo";
+  static constexpr std::string_view kDescription =
+      "centralized RPGO: re-solve the whole graph G(k) at every step (Sec. 3, Alg. 1)";
+  static constexpr EstimatorTraits kTraits{.uses_landmarks = true};
+  static constexpr bool kRunByDefault = true;
+  using Options = RpgoOptions;
+
   explicit Rpgo(RpgoOptions options = {});
-  std::string Name() const override { return "rpgo"; }
-  bool UsesLandmarks() const override { return true; }
   void Reset(const std::map<int, SE3>& initial) override;
   StepOutput Step(const StepInput& in) override;
   // The graph and values after the last step (for tests and tools).

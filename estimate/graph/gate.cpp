@@ -19,6 +19,16 @@ bool LandmarkGatePasses(const LandmarkRow& r, const SE3& T_0i, double max_angle)
   return std::atan2(predicted.cross(measured).norm(), predicted.dot(measured)) <= max_angle;
 }
 
+long GateLandmarks(std::span<const LandmarkRow> rows, const std::function<const SE3&(int)>& pose_of,
+                   double max_angle, std::vector<LandmarkRow>* kept) {
+  long gated = 0;
+  for (const LandmarkRow& r : rows) {
+    if (LandmarkGatePasses(r, pose_of(r.observer), max_angle)) kept->push_back(r);
+    else ++gated;
+  }
+  return gated;
+}
+
 void ValidateLandmarkGate(double gate, const char* who) {
   if (!(gate >= 0 && gate <= std::numbers::pi))
     throw UsageError(std::string(who) + ": landmark_gate must be in [0, pi] rad");

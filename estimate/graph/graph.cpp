@@ -59,6 +59,19 @@ MeasurementGraph BuildGraph(const MeasurementSet& set, int k) {
   return g;
 }
 
+GraphCost BuildCost(const MeasurementGraph& graph) {
+  const auto& nodes = graph.nodes();
+  std::vector<int> var(nodes.size(), kGroundedIndex);
+  int n = 0;
+  for (std::size_t u = 0; u < nodes.size(); ++u)
+    if (nodes[u].robot != 0) var[u] = n++;
+  std::vector<CostEdge> edges;
+  edges.reserve(graph.edges().size());
+  for (const Edge& e : graph.edges())
+    edges.push_back({var[graph.IndexOf(e.from)], var[graph.IndexOf(e.to)], e.z, KnownFrame(e)});
+  return {PoseGraphCost(n, std::move(edges)), std::move(var)};
+}
+
 GraphValues DeadReckoningValues(const MeasurementSet& set, const MeasurementGraph& graph) {
   // Odometry by (robot, k), then a pass in node order: (i, k-1) precedes (i, k) in every graph
   // GrowGraph builds.

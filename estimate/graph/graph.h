@@ -5,6 +5,7 @@
 
 #include <vector>
 
+#include "estimate/graph/cost.h"
 #include "estimate/graph/measurement_set.h"
 
 namespace mrloc {
@@ -64,6 +65,16 @@ void GrowGraph(const std::map<int, SE3>& initial, const StepRows& rows, Measurem
 
 // G(k) built from scratch.
 MeasurementGraph BuildGraph(const MeasurementSet& set, int k);
+
+// The cost of eq. (3)–(4) over a graph: the variables are every node but the grounded one, in
+// node order; each edge becomes a CostEdge, with a known-frame end (KnownFrame) where it meets
+// the grounded node or a landmark. The one place a cost is built from a graph (rpgo, local
+// graphs).
+struct GraphCost {
+  PoseGraphCost cost;
+  std::vector<int> variable;  // node index → variable index, kGroundedIndex for the grounded node
+};
+GraphCost BuildCost(const MeasurementGraph& graph);
 
 // Values T_0u of every node of a graph, aligned with graph.nodes(); the grounded node is Identity.
 struct GraphValues {

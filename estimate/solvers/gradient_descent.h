@@ -24,6 +24,7 @@
 
 #include <vector>
 
+#include "estimate/common/fields.h"
 #include "estimate/estimator.h"
 #include "estimate/graph/cost.h"
 
@@ -39,6 +40,15 @@ struct GradientDescentOptions {
 
   // Throws UsageError naming the first bad field.
   void Validate() const;
+  // The fields above, for config files and the values in effect (common/fields.h).
+  void VisitFields(FieldVisitor& v) {
+    v("epsilon", epsilon);
+    v("max_iterations", max_iterations);
+    v("alpha", alpha);
+    v("beta", beta);
+    v("sigma", sigma);
+    v("max_backtracks", max_backtracks);
+  }
 };
 
 namespace solver_detail {

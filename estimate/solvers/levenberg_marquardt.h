@@ -11,6 +11,7 @@
 
 #include <vector>
 
+#include "estimate/common/fields.h"
 #include "estimate/estimator.h"
 #include "estimate/graph/cost.h"
 
@@ -22,6 +23,11 @@ struct LevenbergMarquardtOptions {
   double initial_lambda = 1e-4;   // initial damping λ, relative to diag(JᵀJ)
 
   void Validate() const;
+  void VisitFields(FieldVisitor& v) {
+    v("epsilon", epsilon);
+    v("max_iterations", max_iterations);
+    v("initial_lambda", initial_lambda);
+  }
 };
 
 SolveSummary MinimizeLevenbergMarquardt(const PoseGraphCost& cost, std::vector<SE3>* x,

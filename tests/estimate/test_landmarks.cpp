@@ -130,7 +130,7 @@ TEST_P(LandmarkSolver, RecoversNoiseFreeGraphFromPerturbedStart) {
     values[u] = Retract(values[u], (Vec6() << 0.2, -0.1, 0.15, 0.05, -0.04, 0.03).finished() * (1 + 0.1 * static_cast<double>(u)));
   }
   RpgoOptions o;
-  o.solver = GetParam();
+  o.solver = *ParseEnum<RpgoSolver>(GetParam());
   o.epsilon = 1e-12;
   const SolveSummary r = SolveGraph(g, &values, o);
   EXPECT_EQ(r.termination, Termination::kGradientTolerance) << ToString(r.termination);
@@ -219,6 +219,7 @@ TEST(Landmarks, GateLeavesOutAFlippedBearingAndOnlyIt) {
 class IgnoresLandmarks final : public Estimator {
  public:
   std::string Name() const override { return "ignores"; }
+  EstimatorTraits Traits() const override { return {}; }
   void Reset(const std::map<int, SE3>& initial) override { T_ = initial; }
   StepOutput Step(const StepInput&) override { return {T_, {}, {}}; }
 

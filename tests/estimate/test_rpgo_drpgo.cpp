@@ -167,7 +167,7 @@ TEST(Rpgo, AgreesWithGradientDescentOnEveryStep) {
   const MeasurementSet set = ProjectMeasurementSet(Sim(2, 6, 8), MeasurementType::kBearing);
   RpgoOptions lm, gd;
   lm.epsilon = gd.epsilon = 1e-11;
-  gd.solver = "gradient_descent";
+  gd.solver = RpgoSolver::kGradientDescent;
   Rpgo a(lm), b(gd);
   const PoseTable ea = Estimates(a, set), eb = Estimates(b, set);
   for (const auto& [id, T] : ea) EXPECT_TRUE(eb.at(id).IsApprox(T, 1e-7));

@@ -46,7 +46,7 @@ TEST_P(SolverRecovers, NoiseFreeGraphFromPerturbedStart) {
   std::vector<SE3> values = Perturbed(DeadReckoningValues(set, g).T_0u, 0.05, 0.1, 9);
   values[g.IndexOf(kGroundedNode)] = SE3();
   RpgoOptions o;
-  o.solver = solver;
+  o.solver = *ParseEnum<RpgoSolver>(solver);
   o.epsilon = 1e-12;
   const SolveSummary s = SolveGraph(g, &values, o);
   EXPECT_EQ(s.termination, Termination::kGradientTolerance) << ToString(s.termination);
@@ -73,7 +73,7 @@ TEST(GradientDescent, StopsAtGradientTolerance) {
   for (double eps : {1e-2, 1e-6, 1e-10}) {
     std::vector<SE3> values = DeadReckoningValues(set, g).T_0u;
     RpgoOptions o;
-    o.solver = "gradient_descent";
+    o.solver = RpgoSolver::kGradientDescent;
     o.epsilon = eps;
     const SolveSummary s = SolveGraph(g, &values, o);
     EXPECT_EQ(s.termination, Termination::kGradientTolerance);
@@ -90,7 +90,7 @@ TEST(GradientDescent, MaxIterationsIsReported) {
   const MeasurementGraph g = BuildGraph(set, set.LastStep());
   std::vector<SE3> values = DeadReckoningValues(set, g).T_0u;
   RpgoOptions o;
-  o.solver = "gradient_descent";
+  o.solver = RpgoSolver::kGradientDescent;
   o.epsilon = 1e-14;
   o.max_iterations = 3;
   const SolveSummary s = SolveGraph(g, &values, o);
@@ -104,7 +104,7 @@ TEST(Solvers, AgreeOnNoisyGraphsOfEveryType) {
     const MeasurementGraph g = BuildGraph(set, set.LastStep());
     std::vector<SE3> a = DeadReckoningValues(set, g).T_0u, b = a;
     RpgoOptions gd, lm;
-    gd.solver = "gradient_descent";
+    gd.solver = RpgoSolver::kGradientDescent;
     gd.epsilon = lm.epsilon = 1e-11;
     SolveGraph(g, &a, gd);
     const SolveSummary s = SolveGraph(g, &b, lm);
@@ -121,8 +121,16 @@ TEST(SolverOptions, Validate) {
   o.sigma = 0;
   EXPECT_THROW(o.Validate(), UsageError);
   RpgoOptions r;
-  r.solver = "newton";
+  r.max_iterations = -1;
   EXPECT_THROW(r.Validate(), UsageError);
+  r = {};
+  r.initial_lambda = 0;
+  EXPECT_THROW(r.Validate(), UsageError);
+  r = {};
+  r.max_backtracks = 0;
+  EXPECT_THROW(r.Validate(), UsageError);
+  EXPECT_FALSE(ParseEnum<RpgoSolver>("newton"));
+  EXPECT_EQ(ParseEnum<RpgoSolver>("gradient_descent"), RpgoSolver::kGradientDescent);
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 
 #include "common/test_util.h"
 #include "estimate/common/error.h"
+#include "datasets/io/csv.h"
+#include "datasets/sim/recorded_run.h"
 #include "pipeline/config.h"
 
 namespace mrloc {
@@ -73,15 +75,24 @@ TEST(Config, EstimatorSectionsSetOptionsAndReportThem) {
   EXPECT_NE(r.options_yaml.find("  solver: gradient_descent\n"), std::string::npos) << r.options_yaml;
   EXPECT_NE(r.options_yaml.find("  beta: 0.7\n"), std::string::npos);
   test::WriteText(f, "rpgo:\n  solver: newton\n");
-  EXPECT_NE(ErrorOf([&] { MakeEstimator("rpgo", f); }).find("rpgo: solver must be levenberg_marquardt or gradient_descent"),
-            std::string::npos);
+  EXPECT_EQ(ErrorOf([&] { MakeEstimator("rpgo", f); }),
+            f.string() + ":2: rpgo.solver: expected levenberg_marquardt or gradient_descent, got 'newton'");
   test::WriteText(f, "drpgo:\n  beta: 1.5\n");
   EXPECT_NE(ErrorOf([&] { MakeEstimator("drpgo", f); }).find("beta must be in (0, 1)"), std::string::npos);
 }
 
 TEST(Config, EstimatorRegistry) {
-  ASSERT_EQ(KnownEstimators().size(), 3u);
-  EXPECT_EQ(KnownEstimators()[0].name, "dr");
+  ASSERT_EQ(Estimators().size(), 3u);
+  EXPECT_EQ(Estimators()[0].name, "dr");
+  EXPECT_FALSE(GetEstimator("dr").traits.uses_inter_robot);
+  EXPECT_TRUE(GetEstimator("drpgo").traits.distributed);
+  EXPECT_FALSE(GetEstimator("rpgo").traits.distributed);
+  for (const EstimatorEntry& e : Estimators()) {
+    const ConfiguredEstimator m = MakeEstimator(std::string(e.name), std::nullopt);
+    EXPECT_EQ(m.estimator->Name(), e.name);  // the class's kName is the registered name
+    EXPECT_EQ(DescribeTraits(m.estimator->Traits()), DescribeTraits(e.traits));
+  }
+  EXPECT_EQ(InRegistryOrder({"rpgo", "x", "dr"}), (std::vector<std::string>{"dr", "rpgo", "x"}));
   const ConfiguredEstimator c = MakeEstimator("dr", std::nullopt);
   EXPECT_EQ(c.estimator->Name(), "dr");
   EXPECT_EQ(c.options_yaml.rfind("dr:\n  epsilon: 1e-09\n", 0), 0u) << c.options_yaml;
@@ -96,10 +107,104 @@ TEST(Config, ShippedConfigsLoad) {
     EXPECT_EQ(ErrorOf([&] { LoadSimulateOptions(e.path()); }), "") << e.path();
     EXPECT_EQ(ErrorOf([&] {
                 LoadStudyOptions(e.path()).Validate();
-                for (const char* est : {"dr", "rpgo", "drpgo"}) MakeEstimator(est, e.path());
+                for (const EstimatorEntry& est : Estimators()) MakeEstimator(std::string(est.name), e.path());
               }),
               "")
         << e.path();
+  }
+}
+
+// Sets every visited field to a valid value other than its default, writes it as YAML, and
+// records where each field lives, to check that the fields visited cover the whole struct.
+class Perturber final : public FieldVisitor {
+ public:
+  void Visited(const char* key, const void* field, std::size_t size) override {
+    ranges_.push_back({reinterpret_cast<std::uintptr_t>(field), size, key});
+  }
+  void Field(const char* key, double& v) override { v = 0.9 * v + 0.01; Put(key, FormatDouble(v)); }
+  void Field(const char* key, int& v) override { Put(key, std::to_string(++v)); }
+  void Field(const char* key, std::int64_t& v) override { Put(key, std::to_string(++v)); }
+  void Field(const char* key, bool& v) override { v = !v; Put(key, v ? "true" : "false"); }
+  void Field(const char* key, std::string& v) override { v += "x"; Put(key, v); }
+  void Field(const char* key, std::vector<std::string>& v) override { v.push_back("x"); Put(key, "[...]"); }
+  void Field(const char* key, std::vector<int>& v) override { v.push_back(1); Put(key, "[...]"); }
+  void Choice(const char* key, int* index, std::span<const std::string_view> names) override {
+    *index = (*index + 1) % static_cast<int>(names.size());
+    Put(key, std::string(names[*index]));
+  }
+  // "key: value" per field, in order.
+  const std::vector<std::pair<std::string, std::string>>& values() const { return values_; }
+
+  // Every byte of [base, base + size) is a visited field or padding before an aligned field.
+  void ExpectCovers(const void* base, std::size_t size, const std::string& what) const {
+    auto r = ranges_;
+    std::sort(r.begin(), r.end(), [](const auto& a, const auto& b) { return a.begin < b.begin; });
+    std::uintptr_t at = reinterpret_cast<std::uintptr_t>(base);
+    for (const auto& f : r) {
+      ASSERT_GE(f.begin, at) << what << ": field " << f.key << " overlaps another or is outside";
+      EXPECT_LT(f.begin - at, std::min<std::size_t>(f.size, 8))
+          << what << ": " << (f.begin - at) << " bytes before '" << f.key << "' are no visited field";
+      at = f.begin + f.size;
+    }
+    EXPECT_LT(reinterpret_cast<std::uintptr_t>(base) + size - at, 8u)
+        << what << ": the last " << (reinterpret_cast<std::uintptr_t>(base) + size - at)
+        << " bytes are no visited field";
+  }
+
+ private:
+  struct Range {
+    std::uintptr_t begin;
+    std::size_t size;
+    std::string key;
+  };
+  void Put(const char* key, const std::string& value) { values_.emplace_back(key, value); }
+  std::vector<Range> ranges_;
+  std::vector<std::pair<std::string, std::string>> values_;
+};
+
+// Every estimator field can be set from YAML and is reported in summary.yaml; a field missing
+// from an options struct's VisitFields fails the coverage check.
+TEST(Config, EveryEstimatorFieldRoundTripsThroughSummaryYaml) {
+  test::TempDir tmp;
+  for (const EstimatorEntry& e : Estimators()) {
+    const std::string name(e.name);
+    auto options = e.default_options();
+    Perturber p;
+    options->VisitFields(p);
+    const auto [data, size] = options->Storage();
+    p.ExpectCovers(data, size, name + " options");
+    ASSERT_FALSE(p.values().empty()) << name;
+    std::string yaml = name + ":\n";
+    for (const auto& [k, v] : p.values()) yaml += "  " + k + ": " + v + "\n";
+    test::WriteText(tmp / (name + ".yaml"), yaml);
+    const auto r = test::RunMrloc("estimate " + test::Q(test::TestData("tiny")) + " --estimator " + name +
+                                  " --out " + test::Q(tmp / (name + ".csv")) + " --config " +
+                                  test::Q(tmp / (name + ".yaml")) + " -q");
+    ASSERT_EQ(r.exit_code, 0) << name << ": " << r.err << "\n" << yaml;
+    const std::string summary = test::ReadText(tmp / (name + ".summary.yaml"));
+    for (const auto& [k, v] : p.values())
+      EXPECT_NE(summary.find("    " + k + ": " + v + "\n"), std::string::npos) << name << "." << k << "\n" << summary;
+  }
+}
+
+TEST(Config, SimulateStudyAndRecordedRunFieldsCoverTheirStructs) {
+  {
+    SimOptions o;
+    Perturber p;
+    o.VisitFields(p);
+    p.ExpectCovers(&o, sizeof o, "simulate");
+  }
+  {
+    StudyOptions o;
+    Perturber p;
+    o.VisitFields(p);
+    p.ExpectCovers(&o, sizeof o, "study");
+  }
+  {
+    RecordedRunOptions o;
+    Perturber p;
+    o.VisitFields(p);
+    p.ExpectCovers(&o, sizeof o, "recorded_run");
   }
 }
 

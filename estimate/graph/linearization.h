@@ -1,0 +1,142 @@
+// The linearized system of a pose-graph cost (cost.h) in local coordinates [δ_t; δ_R] per node:
+// the Gauss–Newton normal equations H = JᵀJ, g = Jᵀr, assembled from the edge Jacobians of
+// EvaluateEdge, or the exact Hessian of the pullback f∘Retract_x at 0. Used by the LM solver and
+// by any estimator that needs H and g (Schur complements, information matrices, filters).
+// tests/estimate/test_linearization.cpp checks g and H against finite differences.
+#pragma once
+
+#include <Eigen/SparseCore>
+#include <algorithm>
+#include <array>
+#include <limits>
+#include <vector>
+
+#include "estimate/common/check.h"
+#include "estimate/graph/cost.h"
+
+namespace mrloc {
+
+// Hessian blocks of one edge's cost c_e in local coordinates, by 4th-order central differences of
+// its analytic gradient (error ~h⁴ + ε/h ≈ 1e-11 relative), symmetrized: Huu = ∂²c/∂u², Hvv,
+// Hvu = ∂²c/∂v∂u. A fixed end (the grounded node, a landmark) has a zero block.
+void ExactEdgeHessian(const CostEdge& e, const SE3& x_u, const SE3& x_v, Mat66* Huu, Mat66* Hvv,
+                      Mat66* Hvu);
+
+// The Gauss–Newton system H = JᵀJ (lower triangle, compressed column), g = Jᵀr of a fixed graph.
+// The sparsity pattern and, for every edge, where its 6×6 blocks live in H's value array are
+// computed once; each iteration only writes values.
+class NormalEquations {
+ public:
+  explicit NormalEquations(const PoseGraphCost& cost) : cost_(cost) {
+    const int n = cost.num_nodes();
+    std::vector<Eigen::Triplet<double>> trip;
+    auto pattern = [&](int a, int b) {
+      for (int c = 0; c < 6; ++c) {
+        for (int r = (a == b ? c : 0); r < 6; ++r) trip.emplace_back(6 * a + r, 6 * b + c, 0.0);
+      }
+    };
+    for (int u = 0; u < n; ++u) pattern(u, u);
+    for (const CostEdge& e : cost.edges()) {
+      if (e.u != kGroundedIndex && e.v != kGroundedIndex) pattern(std::max(e.u, e.v), std::min(e.u, e.v));
+    }
+    H_.resize(6 * n, 6 * n);
+    H_.setFromTriplets(trip.begin(), trip.end());  // duplicates summed: zeros
+    H_.makeCompressed();
+    slots_.reserve(cost.edges().size());
+    for (const CostEdge& e : cost.edges()) {
+      EdgeSlots s;
+      if (e.v != kGroundedIndex) s.vv = Slot(e.v, e.v);
+      if (e.u != kGroundedIndex) s.uu = Slot(e.u, e.u);
+      if (e.u != kGroundedIndex && e.v != kGroundedIndex) s.uv = Slot(std::max(e.u, e.v), std::min(e.u, e.v));
+      slots_.push_back(s);
+    }
+    diag_.resize(6 * n);
+    for (int i = 0; i < 6 * n; ++i) diag_[i] = Find(i, i);
+  }
+
+  // Fills H and g at x; returns the cost. rounding() then bounds its rounding error (cost.h).
+  // With `exact`, H is the Hessian of the pullback f∘Retract_x at 0 instead of JᵀJ: each edge's
+  // 12×12 block comes from central differences of its analytic gradient (ExactEdgeHessian).
+  double Build(const std::vector<SE3>& x, bool exact = false) {
+    double noise = 0;
+    std::fill(H_.valuePtr(), H_.valuePtr() + H_.nonZeros(), 0.0);
+    g_.setZero(H_.rows());
+    double f = 0;
+    EdgeResidual res;
+    for (std::size_t i = 0; i < cost_.edges().size(); ++i) {
+      const CostEdge& e = cost_.edges()[i];
+      const SE3& x_u = ValueU(e, x);
+      const SE3& x_v = ValueV(e, x);
+      EvaluateEdge(e, x_u, x_v, true, &res);
+      const int d = res.dim;
+      const auto r = res.r.head(d);
+      f += 0.5 * r.squaredNorm();
+      noise += r.norm() * ResidualScale(e, x_u, x_v);
+      const auto Jv = res.J_v.topRows(d);
+      const auto Ju = res.J_u.topRows(d);
+      const bool free_u = e.u != kGroundedIndex, free_v = e.v != kGroundedIndex;
+      if (free_v) g_.segment<6>(6 * e.v) += Jv.transpose() * r;
+      if (free_u) g_.segment<6>(6 * e.u) += Ju.transpose() * r;
+      Mat66 Huu, Hvv, Hvu;  // Hvu = ∂²c/∂v∂u
+      if (exact) {
+        ExactEdgeHessian(e, x_u, x_v, &Huu, &Hvv, &Hvu);
+      } else {
+        Hvv = Jv.transpose() * Jv;
+        Huu = Ju.transpose() * Ju;
+        Hvu = Jv.transpose() * Ju;
+      }
+      if (free_v) Add(slots_[i].vv, Hvv, true);
+      if (free_u) Add(slots_[i].uu, Huu, true);
+      // Block (max, min): rows of the larger index.
+      if (free_u && free_v) Add(slots_[i].uv, e.u > e.v ? Mat66(Hvu.transpose()) : Hvu, false);
+    }
+    rounding_ = 16 * std::numeric_limits<double>::epsilon() * (noise + f);
+    return f;
+  }
+  double rounding() const { return rounding_; }
+
+  // A = H + λ·diag(max(H_ii, 1e-12)), same pattern as H.
+  void Damped(double lambda, Eigen::SparseMatrix<double>* A) const {
+    if (A->nonZeros() != H_.nonZeros()) *A = H_;
+    std::copy(H_.valuePtr(), H_.valuePtr() + H_.nonZeros(), A->valuePtr());
+    for (int slot : diag_) A->valuePtr()[slot] += lambda * std::max(H_.valuePtr()[slot], 1e-12);
+  }
+
+  const Eigen::SparseMatrix<double>& H() const { return H_; }
+  const Eigen::VectorXd& g() const { return g_; }
+
+ private:
+  using BlockSlot = std::array<int, 6>;  // value index of the block's first stored row, per column
+  struct EdgeSlots {
+    BlockSlot vv{}, uu{}, uv{};
+  };
+
+  int Find(int row, int col) const {
+    const int* b = H_.innerIndexPtr() + H_.outerIndexPtr()[col];
+    const int* e = H_.innerIndexPtr() + H_.outerIndexPtr()[col + 1];
+    const int* it = std::lower_bound(b, e, row);
+    MRLOC_CHECK(it != e && *it == row, "pattern misses (" << row << "," << col << ")");
+    return static_cast<int>(it - H_.innerIndexPtr());
+  }
+  BlockSlot Slot(int a, int b) const {
+    BlockSlot s;
+    for (int c = 0; c < 6; ++c) s[c] = Find(6 * a + (a == b ? c : 0), 6 * b + c);
+    return s;
+  }
+  // Adds B at a block; a diagonal block stores rows c..5 of column c.
+  void Add(const BlockSlot& s, const Mat66& B, bool diagonal) {
+    double* v = H_.valuePtr();
+    for (int c = 0; c < 6; ++c) {
+      for (int r = diagonal ? c : 0, k = 0; r < 6; ++r, ++k) v[s[c] + k] += B(r, c);
+    }
+  }
+
+  const PoseGraphCost& cost_;
+  Eigen::SparseMatrix<double> H_;
+  Eigen::VectorXd g_;
+  std::vector<EdgeSlots> slots_;
+  std::vector<int> diag_;
+  double rounding_ = 0;
+};
+
+}  // namespace mrloc

@@ -1,0 +1,53 @@
+#include "estimate/registry.h"
+
+#include <algorithm>
+
+#include "estimate/common/error.h"
+#include "estimate/estimators/dr.h"
+#include "estimate/estimators/drpgo.h"
+#include "estimate/estimators/rpgo.h"
+
+namespace mrloc {
+
+const std::vector<EstimatorEntry>& Estimators() {
+  // One line per estimator; the order is that of --help, --list and the tables.
+  static const std::vector<EstimatorEntry> entries = {
+      Entry<DeadReckoning>(),
+      Entry<Drpgo>(),
+      Entry<Rpgo>(),
+  };
+  return entries;
+}
+
+const EstimatorEntry* FindEstimator(std::string_view name) {
+  for (const EstimatorEntry& e : Estimators())
+    if (e.name == name) return &e;
+  return nullptr;
+}
+
+const EstimatorEntry& GetEstimator(std::string_view name) {
+  if (const EstimatorEntry* e = FindEstimator(name)) return *e;
+  std::string known;
+  for (const EstimatorEntry& e : Estimators()) known += (known.empty() ? "" : ", ") + std::string(e.name);
+  throw UsageError("unknown estimator '" + std::string(name) + "' (known: " + known + ")");
+}
+
+std::vector<std::string> DefaultEstimators() {
+  std::vector<std::string> names;
+  for (const EstimatorEntry& e : Estimators())
+    if (e.run_by_default) names.emplace_back(e.name);
+  return names;
+}
+
+std::vector<std::string> InRegistryOrder(std::vector<std::string> names) {
+  auto rank = [](const std::string& n) {
+    const auto& all = Estimators();
+    for (std::size_t i = 0; i < all.size(); ++i)
+      if (all[i].name == n) return i;
+    return all.size();
+  };
+  std::stable_sort(names.begin(), names.end(), [&](const auto& a, const auto& b) { return rank(a) < rank(b); });
+  return names;
+}
+
+}  // namespace mrloc
