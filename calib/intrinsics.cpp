@@ -45,7 +45,48 @@ void IntrinsicsOptions::Validate() const {
     throw UsageError("distortion_terms must be 4, 5 or 8");
   if (!(max_view_rms_px > 0)) throw UsageError("max_view_rms_px must be > 0");
   if (min_views < 3) throw UsageError("min_views must be >= 3");
+  if (image_width < 0 || image_height < 0 || (image_width == 0) != (image_height == 0))
+    throw UsageError("the image size is WxH with both positive, or unset");
 }
+
+std::string ViewTable(const std::vector<ViewReport>& views) {
+  std::ostringstream os;
+  os << "view,used,rms_px,note\n";
+  for (const auto& v : views)
+    os << v.name << "," << (v.used ? 1 : 0) << "," << (v.rms_px >= 0 ? std::to_string(v.rms_px) : "") << ","
+       << v.rejection << "\n";
+  return os.str();
+}
+
+namespace {
+
+cv::Mat Grey(const cv::Mat& im) {
+  cv::Mat grey;
+  if (im.channels() == 3) cv::cvtColor(im, grey, cv::COLOR_BGR2GRAY);
+  else if (im.channels() == 4) cv::cvtColor(im, grey, cv::COLOR_BGRA2GRAY);
+  else grey = im;
+  if (grey.depth() != CV_8U) grey.convertTo(grey, CV_8U);
+  return grey;
+}
+
+// The size most readable views share (ties: the first seen), or options' size when given.
+cv::Size CameraSize(const std::vector<CalibrationView>& views, const IntrinsicsOptions& options) {
+  if (options.image_width > 0) return {options.image_width, options.image_height};
+  std::vector<std::pair<cv::Size, int>> counts;
+  for (const auto& v : views) {
+    if (v.image.empty()) continue;
+    auto it = std::find_if(counts.begin(), counts.end(), [&](const auto& c) { return c.first == v.image.size(); });
+    if (it == counts.end()) counts.emplace_back(v.image.size(), 1);
+    else ++it->second;
+  }
+  cv::Size best;
+  int n = 0;
+  for (const auto& [size, count] : counts)
+    if (count > n) { best = size; n = count; }
+  return best;
+}
+
+}  // namespace
 
 int IntrinsicsResult::used_views() const {
   return static_cast<int>(std::count_if(views.begin(), views.end(), [](const ViewReport& v) { return v.used; }));
@@ -60,7 +101,7 @@ IntrinsicsResult CalibrateIntrinsics(const std::vector<CalibrationView>& views, 
       board_pts.emplace_back(static_cast<float>(j * b.square), static_cast<float>(i * b.square), 0.f);
 
   IntrinsicsResult result;
-  cv::Size size;
+  const cv::Size size = CameraSize(views, options);
   std::vector<std::vector<cv::Point2f>> corners;
   std::vector<size_t> index;  // view index of each entry of `corners`
   for (size_t v = 0; v < views.size(); ++v) {
@@ -72,12 +113,7 @@ IntrinsicsResult CalibrateIntrinsics(const std::vector<CalibrationView>& views, 
       result.views.push_back(rep);
       continue;
     }
-    cv::Mat grey;
-    if (im.channels() == 3) cv::cvtColor(im, grey, cv::COLOR_BGR2GRAY);
-    else if (im.channels() == 4) cv::cvtColor(im, grey, cv::COLOR_BGRA2GRAY);
-    else grey = im;
-    if (grey.depth() != CV_8U) grey.convertTo(grey, CV_8U);
-    if (size.area() == 0) size = grey.size();
+    const cv::Mat grey = Grey(im);
     if (grey.size() != size) {
       rep.rejection = "image size " + std::to_string(grey.cols) + "x" + std::to_string(grey.rows) + " differs from " +
                       std::to_string(size.width) + "x" + std::to_string(size.height);
@@ -101,9 +137,11 @@ IntrinsicsResult CalibrateIntrinsics(const std::vector<CalibrationView>& views, 
     result.views.push_back(rep);
   }
   if (static_cast<int>(corners.size()) < options.min_views)
-    throw InputError("calibration: the board " + b.ToString() + " was found in " + std::to_string(corners.size()) +
-                     " of " + std::to_string(views.size()) + " views; at least " + std::to_string(options.min_views) +
-                     " are needed");
+    throw CalibrationFailed("calibration: the board " + b.ToString() + " was found in " + std::to_string(corners.size()) +
+                                " of " + std::to_string(views.size()) + " views of " + std::to_string(size.width) +
+                                "x" + std::to_string(size.height) + "; at least " + std::to_string(options.min_views) +
+                                " are needed (the per-view table says why each view was not used)",
+                            result.views);
 
   int flags = 0;
   if (options.distortion_terms == 4) flags |= cv::CALIB_FIX_K3;

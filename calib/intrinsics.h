@@ -7,6 +7,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "estimate/common/error.h"
 #include "estimate/sensors/camera.h"
 
 namespace mrloc {
@@ -25,6 +26,8 @@ struct IntrinsicsOptions {
   int distortion_terms = 5;      // 4 (k1 k2 p1 p2), 5 (+k3) or 8 (rational)
   double max_view_rms_px = 1.0;  // views with a larger RMS are rejected (worst first), then re-solved
   int min_views = 4;             // never reject below this many views
+  int image_width = 0;           // the camera's image size; 0 = the size most readable views share
+  int image_height = 0;          //   (ties: the one seen first); views of another size are rejected
   void Validate() const;         // throws UsageError
 };
 
@@ -48,7 +51,22 @@ struct IntrinsicsResult {
   int used_views() const;
 };
 
-// Throws InputError when fewer than options.min_views views show the board, or views differ in size.
+// Calibration failed for want of views; views() says why each one was not used.
+class CalibrationFailed : public InputError {
+ public:
+  CalibrationFailed(const std::string& what, std::vector<ViewReport> views)
+      : InputError(what), views_(std::move(views)) {}
+  const std::vector<ViewReport>& views() const { return views_; }
+
+ private:
+  std::vector<ViewReport> views_;
+};
+
+// The per-view table "view,used,rms_px,note" (CSV, one row per view, in input order).
+std::string ViewTable(const std::vector<ViewReport>& views);
+
+// Throws CalibrationFailed when fewer than options.min_views views of the camera's size show the
+// board. Views of another size are rejected with their reason, the others are used.
 IntrinsicsResult CalibrateIntrinsics(const std::vector<CalibrationView>& views, const IntrinsicsOptions& options);
 
 }  // namespace mrloc

@@ -213,6 +213,9 @@ std::string AggregateBatch(const BatchRequest& request) {
 BatchReport RunBatch(const BatchRequest& original, const CommandIo& io) {
   if (original.trials.empty()) throw UsageError("batch: no trials given");
   BatchRequest request = original;
+  // A trial is named by its directory: "runs/a/" (a shell glob's trailing slash) is "runs/a".
+  for (fs::path& t : request.trials)
+    while (!t.has_filename() && t.has_relative_path()) t = t.parent_path();
   // Recorded run directories (run.yaml) are processed into measurement sets first (cached), at
   // OUT/sets/NAME; their default variants are the pose rows and the four projections.
   bool any_run = false;

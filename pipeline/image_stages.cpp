@@ -392,7 +392,13 @@ IntrinsicsResult RunCalibrateIntrinsics(const CalibrateIntrinsicsRequest& req, c
     }
     progress.Finish();
   }
-  IntrinsicsResult r = CalibrateIntrinsics(views, req.options);
+  IntrinsicsResult r;
+  try {
+    r = CalibrateIntrinsics(views, req.options);
+  } catch (const CalibrationFailed& e) {
+    log << ViewTable(e.views());  // each view's reason, before the one-line error
+    throw;
+  }
   CameraFileExtras x;
   x.rms_px = r.rms_px;
   x.board = req.options.board.ToString();

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include <iostream>
+#include <sstream>
 
 #include "estimate/common/error.h"
 #include "pipeline/batch.h"
@@ -160,6 +161,8 @@ int Main(int argc, char** argv) {
   c_cal_in->add_option("--out", cal_in.out, "camera YAML to write")->required();
   c_cal_in->add_option("--max-view-rms", cal_in.options.max_view_rms_px, "reject views above this RMS, px (default 1)");
   c_cal_in->add_option("--distortion-terms", cal_in.options.distortion_terms, "4, 5 (default) or 8");
+  std::string cal_size;
+  c_cal_in->add_option("--image-size", cal_size, "WxH of the camera's images (default: the size most views share)");
   CalibrateOverheadRequest cal_ov;
   auto* c_cal_ov = c_cal->add_subcommand("overhead", "The overhead camera's pose from floor tags at known positions "
                                                      "(robot 0 in the target map).");
@@ -277,12 +280,15 @@ int Main(int argc, char** argv) {
          << r.resolved_temporal << " resolved by time, " << r.unassociated << " off-step) -> " << det.out.string() << "\n";
   } else if (c_cal_in->parsed()) {
     cal_in.options.board = BoardSpec::Parse(board);
+    if (!cal_size.empty()) {
+      char x = 0;
+      std::istringstream in(cal_size);
+      if (!(in >> cal_in.options.image_width >> x >> cal_in.options.image_height) || x != 'x' || !in.eof())
+        throw UsageError("--image-size must be WxH, e.g. 640x480, not '" + cal_size + "'");
+    }
     const IntrinsicsResult r = RunCalibrateIntrinsics(cal_in, io);
     const PinholeCamera& c = r.camera;
-    std::cout << "view,used,rms_px,note\n";
-    for (const auto& v : r.views)
-      std::cout << v.name << "," << (v.used ? 1 : 0) << "," << (v.rms_px >= 0 ? std::to_string(v.rms_px) : "")
-                << "," << v.rejection << "\n";
+    std::cout << ViewTable(r.views);
     info << "mrloc calibrate intrinsics: " << r.used_views() << " of " << r.views.size() << " views, RMS "
          << r.rms_px << " px; fx " << c.fx << " fy " << c.fy << " cx " << c.cx << " cy " << c.cy << " -> "
          << cal_in.out.string() << "\n";

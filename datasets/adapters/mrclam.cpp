@@ -101,7 +101,48 @@ void MrclamImportOptions::Validate() const {
   if (!(window >= 0)) throw UsageError("import mrclam: --window must be >= 0");
   if (window > 0 && window < 2 * dt) throw UsageError("import mrclam: --window must be at least 2 dt");
   if (!(max_truth_gap > 0)) throw UsageError("import mrclam: max_truth_gap must be > 0");
+  if (!(max_out_of_order >= 0 && max_out_of_order < 1))
+    throw UsageError("import mrclam: max_out_of_order must be in [0, 1)");
 }
+
+namespace {
+
+// The rows of a recorded stream in time order. A row whose time steps back is a recording fault
+// (some MR.CLAM files start with a row later than the next ones): the fewer of the rows that a
+// forward pass (drop rows earlier than the last kept) or a backward pass (drop rows later than
+// the next kept) leaves out are dropped, counted in *dropped, and named by FILE:LINE in
+// *warnings. More than `max_fraction` of the rows (and more than 2) out of order is an InputError.
+std::vector<Row> InTimeOrder(const fs::path& file, const std::vector<Row>& rows, double max_fraction, long* dropped,
+                             std::vector<std::string>* warnings) {
+  std::vector<bool> fwd(rows.size(), true), bwd(rows.size(), true);
+  long n_fwd = 0, n_bwd = 0;
+  double last = -1e300;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (rows[i].v[0] < last) { fwd[i] = false; ++n_fwd; }
+    else last = rows[i].v[0];
+  }
+  double next = 1e300;
+  for (std::size_t i = rows.size(); i-- > 0;) {
+    if (rows[i].v[0] > next) { bwd[i] = false; ++n_bwd; }
+    else next = rows[i].v[0];
+  }
+  const std::vector<bool>& keep = n_bwd < n_fwd ? bwd : fwd;
+  const long n = std::min(n_fwd, n_bwd);
+  if (static_cast<double>(n) > std::max(2.0, max_fraction * static_cast<double>(rows.size())))
+    throw InputError(file, 0, std::to_string(n) + " of " + std::to_string(rows.size()) +
+                                  " rows are out of time order, more than the " + FormatDouble(100 * max_fraction) +
+                                  " % (max_out_of_order, at least 2 rows) a recording fault explains");
+  std::vector<Row> out;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (keep[i]) out.push_back(rows[i]);
+    else warnings->push_back(file.string() + ":" + std::to_string(rows[i].line) + ": time " +
+                             FormatDouble(rows[i].v[0]) + " s is out of order (row dropped)");
+  }
+  *dropped += n;
+  return out;
+}
+
+}  // namespace
 
 MrclamImportReport ImportMrclam(const fs::path& dataset, const fs::path& out, const MrclamImportOptions& o) {
   o.Validate();
@@ -127,6 +168,7 @@ MrclamImportReport ImportMrclam(const fs::path& dataset, const fs::path& out, co
   std::vector<Track> truth(R + 1);
   double t_start = -1e300, t_end = 1e300;
   std::string gt = "t,robot,x,y,heading\n";
+  std::vector<int> with_truth;  // the robots of the run: those with ground truth
   for (int r = 1; r <= R; ++r) {
     const std::string id = std::to_string(r);
     // Odometry: strictly increasing times; later duplicates dropped.
@@ -134,9 +176,9 @@ MrclamImportReport ImportMrclam(const fs::path& dataset, const fs::path& out, co
     std::string odo = "t,v,omega\n";
     double last = -1e300, first = 0;
     long n = 0;
-    for (const Row& row : ReadTable(of, 3, &rep.truncated_lines)) {
+    for (const Row& row : InTimeOrder(of, ReadTable(of, 3, &rep.truncated_lines), o.max_out_of_order,
+                                      &rep.out_of_order_rows, &rep.out_of_order)) {
       if (row.v[0] == last) { ++rep.odometry_duplicates; continue; }
-      if (row.v[0] < last) throw InputError(of, row.line, "time goes backwards");
       if (n == 0) first = row.v[0];
       last = row.v[0];
       odo += FormatDouble(row.v[0]) + "," + FormatDouble(row.v[1]) + "," + FormatDouble(row.v[2]) + "\n";
@@ -145,23 +187,33 @@ MrclamImportReport ImportMrclam(const fs::path& dataset, const fs::path& out, co
     if (n < 2) throw InputError(of, 0, "fewer than two odometry samples");
     rep.odometry_rows += n;
     WriteFileAtomic(out / "data" / "robots" / id / "odometry.csv", odo);
-    // Vicon.
+    // Vicon. A robot without it is imported (its odometry and sightings are written) but is not
+    // a robot of the run: its initial pose (Assumption 1) and its errors would be unknown.
     const fs::path gf = dataset / ("Robot" + id + "_Groundtruth.dat");
     Track& tr = truth[r];
-    for (const Row& row : ReadTable(gf, 4, &rep.truncated_lines)) {
+    const bool has_file = fs::exists(gf, ec);
+    for (const Row& row : has_file ? InTimeOrder(gf, ReadTable(gf, 4, &rep.truncated_lines), o.max_out_of_order,
+                                                 &rep.out_of_order_rows, &rep.out_of_order)
+                                   : std::vector<Row>{}) {
       if (!tr.t.empty() && row.v[0] == tr.t.back()) { ++rep.truth_duplicates; continue; }
-      if (!tr.t.empty() && row.v[0] < tr.t.back()) throw InputError(gf, row.line, "time goes backwards");
       if (!tr.t.empty() && row.v[0] - tr.t.back() > o.max_truth_gap) ++rep.truth_gaps;
       tr.t.push_back(row.v[0]);
       tr.pose.push_back({row.v[1], row.v[2], row.v[3]});
       gt += FormatDouble(row.v[0]) + "," + id + "," + FormatDouble(row.v[1]) + "," + FormatDouble(row.v[2]) + "," +
             FormatDouble(row.v[3]) + "\n";
     }
-    if (tr.t.empty()) throw InputError(gf, 0, "no ground truth");
+    if (tr.t.empty()) {
+      rep.robots_without_truth.push_back(r);
+      rep.warnings.push_back("robot " + id + ": " + (has_file ? gf.filename().string() + " has no rows" : "no " + gf.filename().string()) +
+                             ": imported, but not a robot of the run (no initial pose, nothing to score)");
+      continue;
+    }
+    with_truth.push_back(r);
     rep.truth_rows += static_cast<long>(tr.t.size());
     t_start = std::max({t_start, first, tr.t.front()});
     t_end = std::min(t_end, last);
   }
+  if (with_truth.empty()) throw InputError(dataset, 0, "no robot has ground truth (RobotN_Groundtruth.dat)");
   WriteFileAtomic(out / "data" / "ground_truth.csv", gt);
   if (!(t_end > t_start + o.dt)) throw InputError(dataset, 0, "the robots' odometry and truth do not overlap in time");
   rep.t_start = t_start;
@@ -225,16 +277,14 @@ MrclamImportReport ImportMrclam(const fs::path& dataset, const fs::path& out, co
   WriteFileAtomic(out / "data" / "landmark_relative.csv",
                   rows_of(landmarks_seen, "t,observer,landmark,type,x,y,z,qw,qx,qy,qz,d\n"));
 
-  std::vector<int> all;
-  for (int r = 1; r <= R; ++r) all.push_back(r);
-  WriteFileAtomic(out / "run.yaml", RunYaml(out.filename().string(), "", t_start, rep.steps, o.dt, tol, all));
+  WriteFileAtomic(out / "run.yaml", RunYaml(out.filename().string(), "", t_start, rep.steps, o.dt, tol, with_truth));
   if (o.window > 0) {
     const int wsteps = static_cast<int>(std::lround(o.window / o.dt)) + 1;
     for (int w = 0;; ++w) {
       const double t0 = t_start + w * (wsteps - 1) * o.dt;
       if (t0 + (wsteps - 1) * o.dt > rep.t_end + 1e-9) break;
       std::vector<int> robots;
-      for (int r = 1; r <= R; ++r) {
+      for (int r : with_truth) {
         if (HasTruth(truth[r], t0, o.max_truth_gap)) robots.push_back(r);
         else ++rep.windows_dropped_robots;
       }
@@ -248,6 +298,7 @@ MrclamImportReport ImportMrclam(const fs::path& dataset, const fs::path& out, co
   auto warn = [&](long n, const std::string& what) {
     if (n > 0) rep.warnings.push_back(std::to_string(n) + " " + what);
   };
+  warn(rep.out_of_order_rows, "rows out of time order (dropped; each is listed in import.yaml)");
   warn(rep.truncated_lines, "files cut short: a last line with missing numbers and no newline (dropped)");
   warn(rep.odometry_duplicates, "odometry rows with a duplicate time (later ones dropped)");
   warn(rep.truth_duplicates, "ground-truth rows with a duplicate time (later ones dropped)");
@@ -265,8 +316,17 @@ MrclamImportReport ImportMrclam(const fs::path& dataset, const fs::path& out, co
     << "\nrobot_sightings: " << rep.robot_sightings << "\nlandmark_sightings: " << rep.landmark_sightings
     << "\nlandmarks_without_position: " << rep.landmarks_without_position
     << "\ntruncated_lines: " << rep.truncated_lines
+    << "\nout_of_order_rows: " << rep.out_of_order_rows
+    << "\nmax_out_of_order: " << FormatDouble(o.max_out_of_order)
+    << "\nrobots_without_truth: [" << [&] {
+         std::string l;
+         for (int r : rep.robots_without_truth) l += (l.empty() ? "" : ", ") + std::to_string(r);
+         return l;
+       }() << "]"
     << "\nwindows: " << rep.windows << "\nwarnings:\n";
   for (const auto& w : rep.warnings) y << "  - \"" << w << "\"\n";
+  y << "out_of_order:" << (rep.out_of_order.empty() ? " []" : "") << "\n";
+  for (const auto& w : rep.out_of_order) y << "  - \"" << w << "\"\n";
   WriteFileAtomic(out / "import.yaml", y.str());
   return rep;
 }

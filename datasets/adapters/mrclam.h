@@ -15,6 +15,10 @@ struct MrclamImportOptions {
   double tolerance = -1;   // step association, s; < 0: dt/2 (every sighting goes to its nearest step)
   double window = 0;       // > 0: also write windows/w_NNNN/run.yaml, trials of this length (s)
   double max_truth_gap = 0.5;  // s: a longer gap in a robot's Vicon track counts as no truth
+  // Rows whose time steps back are dropped and counted (a recording fault); more than this
+  // fraction of a file's rows, and more than 2, is an error: the file is then more likely
+  // misread than faulty.
+  double max_out_of_order = 0.01;
   void Validate() const;   // throws UsageError
 };
 
@@ -30,6 +34,9 @@ struct MrclamImportReport {
   long unknown_barcodes = 0;
   long self_sightings = 0;
   long truncated_lines = 0;           // files cut short: a malformed last line without a newline (dropped)
+  long out_of_order_rows = 0;         // odometry and truth rows whose time steps back (dropped)
+  std::vector<std::string> out_of_order;  // "FILE:LINE: time T s is out of order (row dropped)"
+  std::vector<int> robots_without_truth;  // imported, but not robots of the run
   long sightings_without_truth = 0;   // of a robot without Vicon truth at that time (kept, counted)
   int windows = 0;
   long windows_dropped_robots = 0;    // (window, robot) pairs left out: no truth at the window start

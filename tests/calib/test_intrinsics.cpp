@@ -105,5 +105,35 @@ TEST(Intrinsics, TooFewViewsIsAnInputError) {
   }
 }
 
+// Issue 12, defect 2: one view of another size first in the list is rejected alone; the camera's
+// size is the one most views share, or the one given.
+TEST(Intrinsics, OddSizedFirstViewIsRejectedAlone) {
+  const PinholeCamera cam = test::Camera640();
+  std::vector<CalibrationView> views{{"small.png", cv::Mat(240, 320, CV_8UC1, cv::Scalar(90))}};
+  for (auto& v : BoardViews(cam, 6, 7)) views.push_back(v);
+  IntrinsicsOptions opt;
+  opt.board = BoardSpec::Parse("chessboard:9x6:0.03");
+  const IntrinsicsResult r = CalibrateIntrinsics(views, opt);
+  EXPECT_EQ(r.used_views(), 6);
+  EXPECT_EQ(r.camera.width, 640);
+  EXPECT_EQ(r.camera.height, 480);
+  EXPECT_EQ(r.views[0].rejection, "image size 320x240 differs from 640x480");
+  // Given a size no view has, every view is rejected, and the failure carries each reason.
+  opt.image_width = 800;
+  opt.image_height = 600;
+  try {
+    CalibrateIntrinsics(views, opt);
+    FAIL() << "expected CalibrationFailed";
+  } catch (const CalibrationFailed& e) {
+    ASSERT_EQ(e.views().size(), views.size());
+    EXPECT_EQ(e.views()[1].rejection, "image size 640x480 differs from 800x600");
+    const std::string table = ViewTable(e.views());
+    EXPECT_EQ(table.rfind("view,used,rms_px,note\nsmall.png,0,,image size 320x240 differs from 800x600\n", 0), 0u)
+        << table;
+  }
+  opt.image_height = 0;
+  EXPECT_THROW(opt.Validate(), UsageError);
+}
+
 }  // namespace
 }  // namespace mrloc

@@ -162,5 +162,46 @@ TEST(Mrclam, BadDatasets) {
   EXPECT_THROW(ImportMrclam(test::TestData("mrclam_excerpt"), tmp / "out", bad), UsageError);
 }
 
+// Issue 12, defects 3 and 4 (tests/data/mrclam_quirks/README.md): rows whose time steps back are
+// counted drops with FILE:LINE, not an error; a robot without ground truth is imported but is no
+// robot of the run, and the others are estimated and scored.
+TEST(Mrclam, OutOfOrderRowsAndARobotWithoutTruth) {
+  TempDir tmp;
+  const fs::path ds = test::TestData("mrclam_quirks");
+  const MrclamImportReport r = ImportMrclam(ds, tmp / "run", {});
+  EXPECT_EQ(r.robots, 3);
+  EXPECT_EQ(r.out_of_order_rows, 2);
+  ASSERT_EQ(r.out_of_order.size(), 2u);
+  EXPECT_EQ(r.out_of_order[0], (ds / "Robot1_Odometry.dat").string() + ":5: time 100.45 s is out of order (row dropped)");
+  EXPECT_EQ(r.out_of_order[1], (ds / "Robot2_Odometry.dat").string() + ":15: time 100.25 s is out of order (row dropped)");
+  // The kept rows are those of the clean excerpt: robot 1's odometry starts at 100.0.
+  EXPECT_EQ(ReadText(tmp / "run/data/robots/1/odometry.csv").rfind("t,v,omega\n100,0.1,0\n", 0), 0u);
+  EXPECT_EQ(r.robots_without_truth, std::vector<int>{3});
+  const std::string yaml = ReadText(tmp / "run/import.yaml");
+  EXPECT_NE(yaml.find("out_of_order_rows: 2\n"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("robots_without_truth: [3]\n"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("Robot1_Odometry.dat:5: time 100.45 s"), std::string::npos) << yaml;
+  EXPECT_TRUE(fs::exists(tmp / "run/data/robots/3/odometry.csv"));  // imported all the same
+  const std::string run = ReadText(tmp / "run/run.yaml");
+  EXPECT_EQ(run.find("id: 3"), std::string::npos) << run;
+  // The run processes and scores robots 1 and 2; robot 3's sighting is counted, not used.
+  const auto p = RunMrloc("process " + Q(tmp / "run") + " --out " + Q(tmp / "out") + " --estimators dr,drpgo -q");
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  const std::string report = ReadText(tmp / "out/report.md");
+  EXPECT_NE(report.find("not in the run"), std::string::npos) << report;
+  EXPECT_NE(report.find("| robot 1 final (m) | robot 1 mean (m) | robot 2 final (m)"), std::string::npos) << report;
+  // Too many rows out of order: the file is more likely misread than faulty.
+  fs::copy(ds, tmp / "bad");
+  std::string odo = ReadText(ds / "Robot1_Odometry.dat");
+  odo += "99.0 0.1 0.0\n98.0 0.1 0.0\n97.0 0.1 0.0\n";
+  test::WriteText(tmp / "bad" / "Robot1_Odometry.dat", odo);
+  try {
+    ImportMrclam(tmp / "bad", tmp / "bad_out", {});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("8 of 36 rows are out of time order"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace mrloc

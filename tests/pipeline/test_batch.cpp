@@ -37,6 +37,19 @@ BatchRequest Request(const std::vector<fs::path>& trials, const fs::path& out, i
   return r;
 }
 
+// Issue 12, defect 1: `mrloc batch runs/*/ --out B`, the usual glob with trailing slashes, names
+// each trial by its directory.
+TEST(Batch, TrailingSlashesDoNotChangeTrialNames) {
+  test::TempDir tmp;
+  MakeTrials(tmp / "runs", 2);
+  const auto r = test::RunMrloc("batch " + test::Q(tmp / "runs/trial_0/") + " " + test::Q(tmp / "runs/trial_1//") +
+                                " --out " + test::Q(tmp / "b") + " --estimators dr --bootstrap 0 -q");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(tmp / "b/runs/trial_0/as-is/dr.csv"));
+  EXPECT_TRUE(fs::exists(tmp / "b/runs/trial_1/as-is/dr.csv"));
+  EXPECT_NE(test::ReadText(tmp / "b/trials.csv").find("\ntrial_1,"), std::string::npos);
+}
+
 TEST(Batch, ResumesWithoutRepeatingAndJobsDoNotChangeResults) {
   test::TempDir tmp;
   const auto trials = MakeTrials(tmp.path(), 5);
