@@ -60,6 +60,7 @@ inline void CopyDir(const fs::path& src, const fs::path& dst) {
   fs::copy(src, dst, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
 }
 
+#ifdef MRLOC_BINARY  // the CLI tests of tests/pipeline only
 struct CliResult {
   int exit_code = -1;
   std::string out;
@@ -78,6 +79,8 @@ inline CliResult RunMrloc(const std::string& args) {
   r.err = ReadText(tmp / "err");
   return r;
 }
+
+#endif  // MRLOC_BINARY
 
 inline std::string Q(const fs::path& p) { return "'" + p.string() + "'"; }
 

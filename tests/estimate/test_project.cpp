@@ -57,21 +57,6 @@ TEST_P(ProjectTo, IsExactInMemory) {
   }
 }
 
-TEST_P(ProjectTo, IsExactThroughTheCli) {
-  test::TempDir tmp;
-  WriteMeasurementSet(tmp / "in", NoiseFree());
-  const std::string to(ToString(GetParam()));
-  const auto r = test::RunMrloc("project " + test::Q(tmp / "in") + " --to " + to + " --out " +
-                                test::Q(tmp / "out"));
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const MeasurementSet p = ReadMeasurementSet(tmp / "out");
-  for (const auto& row : p.inter_robot) ExpectMatchesTruth(row, *p.truth, 1e-12);
-  // The other files are copied byte for byte.
-  for (const char* f : {"initial.csv", "inter_time.csv", "truth.csv", "meta.yaml"}) {
-    EXPECT_EQ(test::ReadText(tmp / "in" / f), test::ReadText(tmp / "out" / f)) << f;
-  }
-}
-
 INSTANTIATE_TEST_SUITE_P(Types, ProjectTo,
                          ::testing::Values(MeasurementType::kOrientation, MeasurementType::kPosition,
                                            MeasurementType::kBearing, MeasurementType::kDistance),

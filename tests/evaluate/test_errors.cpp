@@ -83,51 +83,5 @@ TEST(Evaluate, DefaultTableSteps) {
   EXPECT_EQ(DefaultTableSteps(0), (std::vector<int>{0}));
 }
 
-TEST(EvaluateCli, WritesErrorsSummaryAndMarkdown) {
-  test::TempDir tmp;
-  const auto d = [](const char* f) { return test::Q(test::TestData(std::string("evaluate/") + f)); };
-  const auto r = test::RunMrloc("evaluate --truth " + d("truth.csv") + " --estimates " +
-                                d("trial1.csv") + " " + d("trial2.csv") + " " + d("trial3.csv") +
-                                " --out " + test::Q(tmp / "e") + " --label dr --steps 1");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("trial3.csv: 1 estimate rows have no truth row"), std::string::npos) << r.err;
-  // stdout is the Markdown table; its robot-1 row at k = 1 has the hand-computed numbers.
-  EXPECT_NE(r.out.find("| dr | 1 | 1 | 3 | 1 | 1.414 | 1.528 | 0 |"), std::string::npos) << r.out;
-  EXPECT_EQ(r.out, test::ReadText(tmp / "e" / "summary.md"));
-
-  CsvReader summary(tmp / "e" / "summary.csv", {"k", "robot", "n", "bias", "std", "rms"});
-  int rows = 0;
-  while (summary.Next()) {
-    ++rows;
-    if (summary.Int(0) == 1 && summary.Int(1) == 1) {
-      EXPECT_EQ(summary.Int(2), 3);
-      EXPECT_NEAR(summary.Double(3), 1.0, 1e-15);
-      EXPECT_NEAR(summary.Double(4), std::sqrt(2.0), 1e-15);
-      EXPECT_NEAR(summary.Double(5), std::sqrt(7.0 / 3), 1e-15);
-    }
-  }
-  EXPECT_EQ(rows, 4);
-  CsvReader errors(tmp / "e" / "errors.csv", {"trial", "k", "robot", "ex", "ey", "ez", "e_pos", "e_rot"});
-  int erows = 0;
-  while (errors.Next()) ++erows;
-  EXPECT_EQ(erows, 12);
-  EXPECT_NE(test::ReadText(tmp / "e" / "evaluate.yaml").find("estimates_without_truth: 1"),
-            std::string::npos);
-}
-
-TEST(EvaluateCli, PairedTruthsAndMismatchedCounts) {
-  test::TempDir tmp;
-  const std::string t = test::Q(test::TestData("evaluate/truth.csv"));
-  const std::string e = test::Q(test::TestData("evaluate/trial1.csv"));
-  auto ok = test::RunMrloc("evaluate --truth " + t + " " + t + " --estimates " + e + " " + e +
-                           " --out " + test::Q(tmp / "a"));
-  EXPECT_EQ(ok.exit_code, 0) << ok.err;
-  auto bad = test::RunMrloc("evaluate --truth " + t + " " + t + " --estimates " + e + " " + e +
-                            " " + e + " --out " + test::Q(tmp / "b"));
-  EXPECT_EQ(bad.exit_code, 2);
-  EXPECT_NE(bad.err.find("one --truth for all estimates files, or one per estimates file"),
-            std::string::npos) << bad.err;
-}
-
 }  // namespace
 }  // namespace mrloc
