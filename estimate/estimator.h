@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "estimate/common/check.h"
+#include "estimate/common/fields.h"
 #include "estimate/graph/measurement_set.h"
 
 namespace mrloc {

@@ -177,7 +177,7 @@ ProjectReport RunProject(const ProjectRequest& request) {
     (TypeOf(row.z) == MeasurementType::kPose ? report.projected : report.kept)++;
   }
   fs::create_directories(request.out);
-  // The other files are copied byte for byte (docs/formats.md §4).
+  // The other files are copied byte for byte (docs/formats.md §2).
   for (const char* name : {"initial.csv", "inter_time.csv", "truth.csv", "meta.yaml", "landmarks.csv", "inter_landmark.csv"}) {
     const fs::path src = request.meas_dir / name;
     std::error_code ec;

@@ -1,4 +1,4 @@
-// CSV as in interfaces.md §1: comma separated, one header line whose first names must be
+// CSV as in docs/formats.md §1: comma separated, one header line whose first names must be
 // exactly the expected ones (extra trailing columns allowed), '#' comment lines, empty unused
 // cells. Every problem is an InputError "FILE:LINE: what is wrong".
 #pragma once

@@ -1,4 +1,4 @@
-// Readers and writers for the measurement set (interfaces.md §2) and pose files (§3): the
+// Readers and writers for the measurement set (docs/formats.md §2) and pose files (§3): the
 // estimates file and truth.csv share the header k,robot,x,y,z,qw,qx,qy,qz.
 //
 // Readers reject, as InputError "FILE:LINE: what": a missing file, a wrong header, a non-number,

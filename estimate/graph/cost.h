@@ -1,4 +1,4 @@
-// The cost of Knuth & Barooah eq. (3)–(4) (interfaces.md §5, default weighting): for an edge
+// The cost of Knuth & Barooah eq. (3)–(4) (docs/estimators.md; unit weights, the paper's cost): for an edge
 // e ▷ (u, v) with measurement M̂, c_e = ½‖r_e‖² with the residual r_e of its type:
 //
 //   pose         r = [R_uᵀ(t_v − t_u) − t̂ ; Log(R̂ᵀ R_uᵀ R_v)]       (6)

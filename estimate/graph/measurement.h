@@ -16,7 +16,7 @@ inline constexpr MeasurementType kAllMeasurementTypes[] = {
     MeasurementType::kPose, MeasurementType::kOrientation, MeasurementType::kPosition,
     MeasurementType::kBearing, MeasurementType::kDistance};
 
-// "pose", "orientation", "position", "bearing", "distance" (interfaces.md §2).
+// "pose", "orientation", "position", "bearing", "distance" (docs/formats.md §2).
 std::string_view ToString(MeasurementType type);
 std::optional<MeasurementType> ParseMeasurementType(std::string_view name);
 
@@ -53,7 +53,7 @@ inline MeasurementType TypeOf(const Measurement& z) {
 // A bearing between coincident positions is undefined: CHECK-fails (callers test first).
 Measurement Predict(MeasurementType type, const SE3& T_0i, const SE3& T_0j);
 
-// The `to` part of a pose measurement (interfaces.md §2 table). Returns nullopt for a bearing of
+// The `to` part of a pose measurement (docs/formats.md §2 table). Returns nullopt for a bearing of
 // a zero translation, which has no direction.
 std::optional<Measurement> ProjectPose(const PoseMeasurement& z, MeasurementType to);
 

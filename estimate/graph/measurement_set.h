@@ -1,4 +1,4 @@
-// The estimators' input (interfaces.md §2) and absolute-pose tables (§3) as plain data.
+// The estimators' input (docs/formats.md §2) and absolute-pose tables (§3) as plain data.
 // Readers and writers live in datasets/io; estimators never read files.
 #pragma once
 

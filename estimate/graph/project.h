@@ -1,4 +1,4 @@
-// Projection of pose measurements to their parts (interfaces.md §2, `mrloc project`): the
+// Projection of pose measurements to their parts (docs/formats.md §2, `mrloc project`): the
 // orientation R_ij, the position t_ij, the bearing t_ij/‖t_ij‖ or the distance ‖t_ij‖, as in
 // the experiments of Knuth & Barooah Sec. 7 ("obtained by projecting the relative pose").
 #pragma once

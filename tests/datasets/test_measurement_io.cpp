@@ -1,4 +1,4 @@
-// Measurement-set and pose-file formats (interfaces.md §1–3): exact round trips, and every
+// Measurement-set and pose-file formats (docs/formats.md §1–3): exact round trips, and every
 // bad-input case with its "FILE:LINE: what" message, in the library and through the CLI (exit 2).
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // `project`: every pose row replaced by exactly its orientation, position, bearing or distance
-// part (interfaces.md §2), checked against the truth of a noise-free set and through files.
+// part (docs/formats.md §2), checked against the truth of a noise-free set and through files.
 #include <gtest/gtest.h>
 
 #include "common/test_util.h"

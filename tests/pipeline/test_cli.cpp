@@ -1,4 +1,4 @@
-// CLI smoke tests: help, exit codes (interfaces.md §4), estimate/simulate end to end, and a
+// CLI smoke tests: help, exit codes (docs/formats.md §9), estimate/simulate end to end, and a
 // 10-robot × 10,000-step set the repository has never seen.
 #include <gtest/gtest.h>
 
