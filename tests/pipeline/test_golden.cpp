@@ -8,6 +8,7 @@
 #include <cstdlib>
 
 #include "common/test_util.h"
+#include "common/tiny_run.h"
 #include "datasets/sim/recorded_run.h"
 
 namespace mrloc {
@@ -72,16 +73,7 @@ INSTANTIATE_TEST_SUITE_P(Sets, GoldenEstimates,
 // stage's output that feeds the estimates, the estimates and the errors.
 TEST(GoldenProcess, RenderedRunUnchanged) {
   test::TempDir tmp;
-  RecordedRunOptions o;
-  o.duration = 2;
-  o.camera_width = 320;
-  o.camera_height = 240;
-  o.camera_f = 300;
-  o.overhead_width = 640;
-  o.overhead_height = 480;
-  o.overhead_f = 400;
-  o.overhead_height_m = 3.0;
-  o.drop_fraction = 0.2;
+  const RecordedRunOptions o = test::TinyRun();
   SimulateRecordedRun(o, 42, tmp / "run");
   const fs::path out = tmp / "out";
   const auto r = RunMrloc("process " + Q(tmp / "run") + " --out " + Q(out) + " -q");

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <regex>
 
+#include "common/tiny_run.h"
 #include "common/test_util.h"
 #include "datasets/io/csv.h"
 #include "datasets/io/measurement_io.h"
@@ -21,19 +22,7 @@ using test::TempDir;
 using test::WriteText;
 namespace fs = std::filesystem;
 
-RecordedRunOptions TinyRun() {
-  RecordedRunOptions o;
-  o.duration = 2;  // 11 steps
-  o.camera_width = 320;
-  o.camera_height = 240;
-  o.camera_f = 300;
-  o.overhead_width = 640;
-  o.overhead_height = 480;
-  o.overhead_f = 400;
-  o.overhead_height_m = 3.0;
-  o.drop_fraction = 0.2;
-  return o;
-}
+using test::TinyRun;
 
 void Replace(const fs::path& file, const std::string& from, const std::string& to) {
   std::string s = ReadText(file);
