@@ -1,3 +1,5 @@
+// Over 400 lines: mrloc detect (onboard and overhead) and both calibrate commands share their
+// image loading and reporting here; it is to be split by command with the process stages (issue 12).
 #include "pipeline/image_stages.h"
 
 #include <algorithm>

@@ -1,3 +1,5 @@
+// Over 400 lines: one stage per block of RunProcess. Splitting it into one unit per stage, with a
+// stage runner, is the open part of issue 12 (docs/architecture.md).
 #include "pipeline/process.h"
 
 #include <algorithm>

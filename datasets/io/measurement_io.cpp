@@ -1,3 +1,5 @@
+// Over 400 lines: one reader and writer per file of the measurement set (docs/formats.md §2),
+// which share the row checks; splitting per file would spread those checks.
 #include "datasets/io/measurement_io.h"
 
 #include <unistd.h>

@@ -6,11 +6,6 @@
 
 namespace mrloc {
 
-void DeadReckoningOptions::Validate() const {
-  descent.Validate();
-  ValidateLandmarkGate(landmark_gate, "dr");
-}
-
 DeadReckoning::DeadReckoning(DeadReckoningOptions options) : options_(options) {
   options_.Validate();
 }

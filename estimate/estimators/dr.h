@@ -9,22 +9,13 @@
 #pragma once
 
 #include "estimate/estimator.h"
-#include "estimate/solvers/gradient_descent.h"
+#include "estimate/estimators/local_graph.h"
 
 namespace mrloc {
 
-struct DeadReckoningOptions {
-  // With landmarks only: Algorithm 1 on each robot's graph, as drpgo's `descent`.
-  GradientDescentOptions descent;
-  // rad; > 0: leave out landmark sightings whose direction is further than this from the one
-  // predicted by the robot's prior (graph/gate.h); 0: use every sighting, as the paper does
-  double landmark_gate = 0;
-
-  void Validate() const;
-  void VisitFields(FieldVisitor& v) {
-    descent.VisitFields(v);
-    v("landmark_gate", landmark_gate);
-  }
+// With landmarks only: Algorithm 1 on each robot's graph {0, i}, as drpgo's (local_graph.h).
+struct DeadReckoningOptions : LocalGraphOptions {
+  void Validate() const { LocalGraphOptions::Validate("dr"); }
 };
 
 class DeadReckoning final : public RegisteredEstimator<DeadReckoning> {

@@ -89,11 +89,6 @@ std::optional<SolveSummary> DrpgoAgent::Solve(const GradientDescentOptions& opti
   return SolveLocalGraph(g, options, &T_0i_);
 }
 
-void DrpgoOptions::Validate() const {
-  descent.Validate();
-  ValidateLandmarkGate(landmark_gate, "drpgo");
-}
-
 Drpgo::Drpgo(DrpgoOptions options) : options_(options) { options_.Validate(); }
 
 void Drpgo::Reset(const std::map<int, SE3>& initial) {

@@ -24,23 +24,14 @@
 
 #include "estimate/distributed/channel.h"
 #include "estimate/estimator.h"
+#include "estimate/estimators/local_graph.h"
 #include "estimate/solvers/gradient_descent.h"
 
 namespace mrloc {
 
-struct DrpgoOptions {
-  // Algorithm 1 on each G_i(k): alpha, beta, sigma, epsilon, max_iterations, max_backtracks,
-  // with the defaults and rationale of gradient_descent.h.
-  GradientDescentOptions descent;
-  // rad; > 0: leave out landmark sightings whose direction is further than this from the one
-  // predicted by the robot's prior (graph/gate.h); 0: use every sighting, as the paper does
-  double landmark_gate = 0;
-
-  void Validate() const;
-  void VisitFields(FieldVisitor& v) {
-    descent.VisitFields(v);
-    v("landmark_gate", landmark_gate);
-  }
+// Algorithm 1 on each G_i(k) and the landmark gate (local_graph.h).
+struct DrpgoOptions : LocalGraphOptions {
+  void Validate() const { LocalGraphOptions::Validate("drpgo"); }
 };
 
 // What robot `from` sends robot `to` at step k: its estimate T̂_0from(k), and the inter-robot

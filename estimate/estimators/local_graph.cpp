@@ -1,9 +1,15 @@
 #include "estimate/estimators/local_graph.h"
 
 #include "estimate/common/check.h"
+#include "estimate/graph/gate.h"
 #include "estimate/graph/graph.h"
 
 namespace mrloc {
+
+void LocalGraphOptions::Validate(const char* who) const {
+  descent.Validate();
+  ValidateLandmarkGate(landmark_gate, who);
+}
 
 bool HasMeasurements(const LocalGraph& g) {
   return !g.neighbour_prior.empty() || !g.edges.empty() || !g.landmarks.empty();

@@ -13,6 +13,23 @@
 
 namespace mrloc {
 
+// The options of a solve of G_i(k), shared by drpgo and dr (with landmarks).
+struct LocalGraphOptions {
+  // Algorithm 1 on each G_i(k): alpha, beta, sigma, epsilon, max_iterations, max_backtracks,
+  // with the defaults and rationale of gradient_descent.h.
+  GradientDescentOptions descent;
+  // rad; > 0: leave out landmark sightings whose direction is further than this from the one
+  // predicted by the robot's prior (graph/gate.h); 0: use every sighting, as the paper does
+  double landmark_gate = 0;
+
+  // Throws UsageError naming the first bad field; `who` names the estimator.
+  void Validate(const char* who) const;
+  void VisitFields(FieldVisitor& v) {
+    descent.VisitFields(v);
+    v("landmark_gate", landmark_gate);
+  }
+};
+
 struct LocalGraph {
   int robot = 0;
   SE3 T_0i_prior;                          // T̂_0i(k): maps points in frame i(k) into frame 0
