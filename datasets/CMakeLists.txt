@@ -1,11 +1,14 @@
 # mrloc::datasets: measurement-set and pose-file readers and writers, simulators.
 add_library(mrloc_datasets
   io/csv.cpp
+  io/image_list.cpp
   io/measurement_io.cpp
+  io/truth.cpp
   sim/simulator.cpp
   sim/vmf.cpp
   render/renderer.cpp
   odometry/diff_drive.cpp
+  odometry/fusion.cpp
   sim/recorded_run.cpp
   adapters/mrclam.cpp
 )

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <limits>
 
 #include "estimate/common/check.h"
@@ -15,16 +16,6 @@ std::uint64_t Mix(std::uint64_t x) {  // SplitMix64 finaliser
   x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
   x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
   return x ^ (x >> 31);
-}
-
-// Percentile p of v (sorted in place), linear interpolation.
-double Percentile(std::vector<double>& v, double p) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(v.begin(), v.end());
-  const double pos = p * static_cast<double>(v.size() - 1);
-  const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
-  const std::size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
 }  // namespace
@@ -96,6 +87,46 @@ std::vector<BootstrapStatistics::Row> BootstrapStatistics::Rows() const {
     rows.push_back(r);
   }
   return rows;
+}
+
+double Percentile(std::vector<double>& v, double p) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  const double pos = p * static_cast<double>(v.size() - 1);
+  const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+
+std::vector<MeanInterval> BootstrapMeans(const std::vector<std::vector<double>>& columns, int replicates,
+                                         std::uint64_t seed) {
+  MRLOC_CHECK(replicates >= 0, "replicates " << replicates);
+  std::vector<MeanInterval> out(columns.size());
+  if (columns.empty()) return out;
+  const std::size_t n = columns[0].size();
+  for (const auto& c : columns) MRLOC_CHECK(c.size() == n, "columns of " << c.size() << " and " << n << " samples");
+  auto mean_of = [&](const std::vector<double>& c, const std::vector<std::size_t>& idx) {
+    double sum = 0;
+    for (std::size_t i : idx) sum += c[i];
+    return sum / static_cast<double>(idx.size());
+  };
+  std::vector<std::size_t> idx(n);
+  for (std::size_t i = 0; i < n; ++i) idx[i] = i;
+  for (std::size_t c = 0; c < columns.size(); ++c) out[c].mean = out[c].lo = out[c].hi = mean_of(columns[c], idx);
+  if (replicates == 0 || n < 2) return out;
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<std::size_t> pick(0, n - 1);
+  std::vector<std::vector<double>> means(columns.size());
+  for (int b = 0; b < replicates; ++b) {
+    for (std::size_t& i : idx) i = pick(rng);
+    for (std::size_t c = 0; c < columns.size(); ++c) means[c].push_back(mean_of(columns[c], idx));
+  }
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    out[c].lo = Percentile(means[c], 0.025);
+    out[c].hi = Percentile(means[c], 0.975);
+  }
+  return out;
 }
 
 }  // namespace mrloc

@@ -46,4 +46,18 @@ class BootstrapStatistics {
   std::map<PoseId, Acc> acc_;
 };
 
+// Percentile p in [0, 1] of v (sorted in place), interpolated linearly between order
+// statistics; NaN for an empty v.
+double Percentile(std::vector<double>& v, double p);
+
+// The mean of each column over its samples, with a 95 % percentile-bootstrap interval:
+// `replicates` resamples of the sample indices with replacement (std::mt19937_64(seed)), the
+// same resamples for every column. columns[c][i] is sample i of column c; all columns have the
+// same length. With replicates = 0 or one sample, the interval is the mean itself.
+struct MeanInterval {
+  double mean = 0, lo = 0, hi = 0;
+};
+std::vector<MeanInterval> BootstrapMeans(const std::vector<std::vector<double>>& columns, int replicates,
+                                         std::uint64_t seed);
+
 }  // namespace mrloc

@@ -60,6 +60,22 @@ std::vector<ErrorStatistics::Row> ErrorStatistics::Rows() const {
   return rows;
 }
 
+std::map<int, RobotErrorSummary> PerRobotErrors(const std::vector<PoseError>& errors) {
+  std::map<int, RobotErrorSummary> out;
+  for (const PoseError& e : errors) {
+    const double err = e.e_t.norm();
+    RobotErrorSummary& s = out[e.id.robot];
+    if (s.n == 0 || e.id.k >= s.final_k) {
+      s.final_k = e.id.k;
+      s.final = err;
+    }
+    s.mean += err;  // the sum until the end
+    ++s.n;
+  }
+  for (auto& [robot, s] : out) s.mean /= static_cast<double>(s.n);
+  return out;
+}
+
 std::vector<int> DefaultTableSteps(int last_step) {
   std::set<int> s;
   for (int q = 0; q <= 4; ++q) s.insert(static_cast<int>(static_cast<long>(last_step) * q / 4));

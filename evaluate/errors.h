@@ -30,6 +30,16 @@ struct MatchCounts {
 std::vector<PoseError> ComputeErrors(const PoseTable& truth, const PoseTable& estimates,
                                      MatchCounts* counts = nullptr);
 
+// One trial's position error of each robot: at its last step with an error, and the mean over
+// its steps (the per-robot columns of process's report and batch's robots.csv).
+struct RobotErrorSummary {
+  int final_k = 0;
+  double final = 0;  // ‖e_t‖ at final_k, m
+  double mean = 0;   // mean ‖e_t‖ over the steps, m
+  long n = 0;        // steps with an error
+};
+std::map<int, RobotErrorSummary> PerRobotErrors(const std::vector<PoseError>& errors);
+
 // Per-(k, robot) statistics over trials, accumulated one error at a time (Welford), so that
 // memory does not grow with the number of trials.
 class ErrorStatistics {

@@ -1,6 +1,8 @@
 # mrloc::pipeline: the command functions, config loading, progress; and the `mrloc` binary.
-add_library(mrloc_pipeline batch.cpp commands.cpp config.cpp image_stages.cpp process.cpp progress.cpp
-  reproduce.cpp run_config.cpp yaml_fields.cpp)
+add_library(mrloc_pipeline batch.cpp calibrate_command.cpp commands.cpp config.cpp detect_command.cpp process.cpp
+  progress.cpp reproduce.cpp run_config.cpp stage.cpp worker_pool.cpp yaml_fields.cpp
+  stages/check.cpp stages/detect.cpp stages/estimates.cpp stages/measurements.cpp stages/odometry.cpp
+  stages/report.cpp stages/truth.cpp)
 target_compile_definitions(mrloc_pipeline PRIVATE MRLOC_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
 add_library(mrloc::pipeline ALIAS mrloc_pipeline)
 target_link_libraries(mrloc_pipeline

@@ -11,6 +11,7 @@
 
 #include "estimate/registry.h"
 #include "pipeline/commands.h"
+#include "pipeline/stage.h"
 
 namespace mrloc {
 
@@ -25,12 +26,6 @@ struct ProcessRequest {
   bool force = false;           // rerun every stage
   bool estimate = true;         // false: stop after the measurement sets (mrloc batch does the rest)
   int plot_robot = 1;           // the robot drawn in paths.png and listed first
-};
-
-struct StageStatus {
-  std::string name;
-  bool cached = false;
-  double seconds = 0;
 };
 
 struct ProcessReport {

@@ -33,12 +33,13 @@ void Progress::Finish() {
   done_ = total_;
   // In logs, work that ended within the first interval gets no line at all.
   const bool drew_before = last_draw_ != start_;
-  if (tty_ || drew_before) Draw(true);
+  if (tty_ || (drew_before && drawn_ != total_)) Draw(true);  // a log line says 100% once
   finished_ = true;
 }
 
 void Progress::Draw(bool final) {
   if (quiet_) return;
+  drawn_ = done_;
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   const double frac = total_ > 0 ? static_cast<double>(done_) / static_cast<double>(total_) : 1.0;

@@ -21,6 +21,7 @@ class Progress {
   std::string label_;
   long total_;
   long done_ = 0;
+  long drawn_ = -1;  // done_ when last drawn
   std::ostream& os_;
   bool tty_;
   bool quiet_;

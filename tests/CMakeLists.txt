@@ -23,9 +23,11 @@ mrloc_test(test_estimate LIBS mrloc::estimate mrloc::datasets
            estimate/test_rpgo_drpgo.cpp estimate/test_landmarks.cpp estimate/test_registry.cpp)
 mrloc_test(test_datasets LIBS mrloc::datasets opencv_imgproc opencv_calib3d
            SOURCES datasets/test_measurement_io.cpp datasets/test_sim.cpp datasets/test_vmf.cpp
-           datasets/test_renderer.cpp datasets/test_odometry.cpp datasets/test_mrclam.cpp)
+           datasets/test_renderer.cpp datasets/test_odometry.cpp datasets/test_mrclam.cpp
+           datasets/test_fusion.cpp)
 mrloc_test(test_evaluate LIBS mrloc::evaluate mrloc::datasets opencv_imgcodecs
-           SOURCES evaluate/test_errors.cpp evaluate/test_bootstrap.cpp evaluate/test_plot.cpp)
+           SOURCES evaluate/test_errors.cpp evaluate/test_bootstrap.cpp evaluate/test_plot.cpp
+           evaluate/test_tables.cpp)
 mrloc_test(test_detect LIBS mrloc::detect mrloc::datasets
            SOURCES detect/test_apriltag.cpp detect/test_target_pose.cpp detect/test_overhead.cpp)
 mrloc_test(test_calib LIBS mrloc::calib mrloc::detect mrloc::datasets
@@ -33,6 +35,7 @@ mrloc_test(test_calib LIBS mrloc::calib mrloc::detect mrloc::datasets
 mrloc_test(test_pipeline LIBS mrloc::pipeline opencv_imgcodecs
            SOURCES pipeline/test_cli.cpp pipeline/test_config.cpp pipeline/test_batch.cpp
            pipeline/test_reproduce.cpp pipeline/test_image_cli.cpp pipeline/test_process.cpp
-           pipeline/test_golden.cpp pipeline/test_module_cli.cpp)
+           pipeline/test_golden.cpp pipeline/test_module_cli.cpp
+           pipeline/test_stage.cpp)
 target_compile_definitions(test_pipeline PRIVATE MRLOC_BINARY="$<TARGET_FILE:mrloc>")
 add_dependencies(test_pipeline mrloc)

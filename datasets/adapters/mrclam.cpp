@@ -142,91 +142,62 @@ std::vector<Row> InTimeOrder(const fs::path& file, const std::vector<Row>& rows,
   return out;
 }
 
-}  // namespace
 
-MrclamImportReport ImportMrclam(const fs::path& dataset, const fs::path& out, const MrclamImportOptions& o) {
-  o.Validate();
-  const double tol = o.tolerance >= 0 ? o.tolerance : o.dt / 2;
+// One robot's odometry → data/robots/I/odometry.csv (later duplicate times dropped); its Vicon
+// track into *tr and *gt. Returns the odometry's time span.
+std::pair<double, double> ImportRobot(const fs::path& dataset, const fs::path& out, int r, const MrclamImportOptions& o,
+                                      Track* tr, std::string* gt, MrclamImportReport& rep) {
   std::error_code ec;
-  if (!fs::is_directory(dataset, ec)) throw InputError(dataset, 0, "not a directory");
-  int R = 0;
-  while (fs::exists(dataset / ("Robot" + std::to_string(R + 1) + "_Odometry.dat"), ec)) ++R;
-  if (R == 0) throw InputError(dataset, 0, "no Robot1_Odometry.dat: not an MR.CLAM dataset directory");
-  MrclamImportReport rep;
-  rep.robots = R;
-  // Barcodes: subject → barcode; robots are subjects 1..R, landmarks the others.
-  std::map<int, int> subject_of;
-  for (const Row& r : ReadTable(dataset / "Barcodes.dat", 2)) subject_of[static_cast<int>(r.v[1])] = static_cast<int>(r.v[0]);
-  std::map<int, std::array<double, 4>> landmarks;
-  if (fs::exists(dataset / "Landmark_Groundtruth.dat", ec))
-    for (const Row& r : ReadTable(dataset / "Landmark_Groundtruth.dat", 5))
-      landmarks[static_cast<int>(r.v[0])] = {r.v[1], r.v[2], r.v[3], r.v[4]};
-  else
-    rep.warnings.push_back("no Landmark_Groundtruth.dat: landmark positions unknown, landmark sightings dropped");
-
-  fs::create_directories(out / "data");
-  std::vector<Track> truth(R + 1);
-  double t_start = -1e300, t_end = 1e300;
-  std::string gt = "t,robot,x,y,heading\n";
-  std::vector<int> with_truth;  // the robots of the run: those with ground truth
-  for (int r = 1; r <= R; ++r) {
-    const std::string id = std::to_string(r);
-    // Odometry: strictly increasing times; later duplicates dropped.
-    const fs::path of = dataset / ("Robot" + id + "_Odometry.dat");
-    std::string odo = "t,v,omega\n";
-    double last = -1e300, first = 0;
-    long n = 0;
-    for (const Row& row : InTimeOrder(of, ReadTable(of, 3, &rep.truncated_lines), o.max_out_of_order,
-                                      &rep.out_of_order_rows, &rep.out_of_order)) {
-      if (row.v[0] == last) { ++rep.odometry_duplicates; continue; }
-      if (n == 0) first = row.v[0];
-      last = row.v[0];
-      odo += FormatDouble(row.v[0]) + "," + FormatDouble(row.v[1]) + "," + FormatDouble(row.v[2]) + "\n";
-      ++n;
-    }
-    if (n < 2) throw InputError(of, 0, "fewer than two odometry samples");
-    rep.odometry_rows += n;
-    WriteFileAtomic(out / "data" / "robots" / id / "odometry.csv", odo);
-    // Vicon. A robot without it is imported (its odometry and sightings are written) but is not
-    // a robot of the run: its initial pose (Assumption 1) and its errors would be unknown.
-    const fs::path gf = dataset / ("Robot" + id + "_Groundtruth.dat");
-    Track& tr = truth[r];
-    const bool has_file = fs::exists(gf, ec);
-    for (const Row& row : has_file ? InTimeOrder(gf, ReadTable(gf, 4, &rep.truncated_lines), o.max_out_of_order,
-                                                 &rep.out_of_order_rows, &rep.out_of_order)
-                                   : std::vector<Row>{}) {
-      if (!tr.t.empty() && row.v[0] == tr.t.back()) { ++rep.truth_duplicates; continue; }
-      if (!tr.t.empty() && row.v[0] - tr.t.back() > o.max_truth_gap) ++rep.truth_gaps;
-      tr.t.push_back(row.v[0]);
-      tr.pose.push_back({row.v[1], row.v[2], row.v[3]});
-      gt += FormatDouble(row.v[0]) + "," + id + "," + FormatDouble(row.v[1]) + "," + FormatDouble(row.v[2]) + "," +
-            FormatDouble(row.v[3]) + "\n";
-    }
-    if (tr.t.empty()) {
-      rep.robots_without_truth.push_back(r);
-      rep.warnings.push_back("robot " + id + ": " + (has_file ? gf.filename().string() + " has no rows" : "no " + gf.filename().string()) +
-                             ": imported, but not a robot of the run (no initial pose, nothing to score)");
-      continue;
-    }
-    with_truth.push_back(r);
-    rep.truth_rows += static_cast<long>(tr.t.size());
-    t_start = std::max({t_start, first, tr.t.front()});
-    t_end = std::min(t_end, last);
+  const std::string id = std::to_string(r);
+  const fs::path of = dataset / ("Robot" + id + "_Odometry.dat");
+  std::string odo = "t,v,omega\n";
+  double last = -1e300, first = 0;
+  long n = 0;
+  for (const Row& row : InTimeOrder(of, ReadTable(of, 3, &rep.truncated_lines), o.max_out_of_order,
+                                    &rep.out_of_order_rows, &rep.out_of_order)) {
+    if (row.v[0] == last) { ++rep.odometry_duplicates; continue; }
+    if (n == 0) first = row.v[0];
+    last = row.v[0];
+    odo += FormatDouble(row.v[0]) + "," + FormatDouble(row.v[1]) + "," + FormatDouble(row.v[2]) + "\n";
+    ++n;
   }
-  if (with_truth.empty()) throw InputError(dataset, 0, "no robot has ground truth (RobotN_Groundtruth.dat)");
-  WriteFileAtomic(out / "data" / "ground_truth.csv", gt);
-  if (!(t_end > t_start + o.dt)) throw InputError(dataset, 0, "the robots' odometry and truth do not overlap in time");
-  rep.t_start = t_start;
-  rep.steps = static_cast<int>(std::floor((t_end - t_start) / o.dt + 1e-9)) + 1;
-  rep.t_end = t_start + (rep.steps - 1) * o.dt;
+  if (n < 2) throw InputError(of, 0, "fewer than two odometry samples");
+  rep.odometry_rows += n;
+  WriteFileAtomic(out / "data" / "robots" / id / "odometry.csv", odo);
+  // Vicon. A robot without it is imported (its odometry and sightings are written) but is not
+  // a robot of the run: its initial pose (Assumption 1) and its errors would be unknown.
+  const fs::path gf = dataset / ("Robot" + id + "_Groundtruth.dat");
+  const bool has_file = fs::exists(gf, ec);
+  for (const Row& row : has_file ? InTimeOrder(gf, ReadTable(gf, 4, &rep.truncated_lines), o.max_out_of_order,
+                                               &rep.out_of_order_rows, &rep.out_of_order)
+                                 : std::vector<Row>{}) {
+    if (!tr->t.empty() && row.v[0] == tr->t.back()) { ++rep.truth_duplicates; continue; }
+    if (!tr->t.empty() && row.v[0] - tr->t.back() > o.max_truth_gap) ++rep.truth_gaps;
+    tr->t.push_back(row.v[0]);
+    tr->pose.push_back({row.v[1], row.v[2], row.v[3]});
+    *gt += FormatDouble(row.v[0]) + "," + id + "," + FormatDouble(row.v[1]) + "," + FormatDouble(row.v[2]) + "," +
+           FormatDouble(row.v[3]) + "\n";
+  }
+  if (tr->t.empty()) {
+    rep.robots_without_truth.push_back(r);
+    rep.warnings.push_back("robot " + id + ": " + (has_file ? gf.filename().string() + " has no rows" : "no " + gf.filename().string()) +
+                           ": imported, but not a robot of the run (no initial pose, nothing to score)");
+  }
+  return {first, last};
+}
 
-  // Sightings, in time order.
-  struct Sighting {
-    double t;
-    int i, j;
-    double range, bearing;
-  };
-  std::vector<Sighting> robots_seen, landmarks_seen;
+struct Sighting {
+  double t;
+  int i, j;
+  double range, bearing;
+};
+
+// Every robot's sightings of robots (*robots_seen) and of landmarks with a position, in time order.
+void ReadSightings(const fs::path& dataset, int R, const std::map<int, int>& subject_of,
+                   const std::map<int, std::array<double, 4>>& landmarks, const std::vector<Track>& truth,
+                   const MrclamImportOptions& o, std::vector<Sighting>* robots_seen,
+                   std::vector<Sighting>* landmarks_seen, MrclamImportReport& rep) {
+  std::error_code ec;
   for (int r = 1; r <= R; ++r) {
     const fs::path mf = dataset / ("Robot" + std::to_string(r) + "_Measurement.dat");
     if (!fs::exists(mf, ec)) {
@@ -240,61 +211,60 @@ MrclamImportReport ImportMrclam(const fs::path& dataset, const fs::path& out, co
       const int s = it->second;
       if (s == r) { ++rep.self_sightings; continue; }
       if (s >= 1 && s <= R) {
-        robots_seen.push_back({row.v[0], r, s, row.v[2], row.v[3]});
+        robots_seen->push_back({row.v[0], r, s, row.v[2], row.v[3]});
         if (!HasTruth(truth[r], row.v[0], o.max_truth_gap) || !HasTruth(truth[s], row.v[0], o.max_truth_gap))
           ++rep.sightings_without_truth;
       } else if (landmarks.count(s)) {
-        landmarks_seen.push_back({row.v[0], r, s, row.v[2], row.v[3]});
+        landmarks_seen->push_back({row.v[0], r, s, row.v[2], row.v[3]});
       } else {
         ++rep.landmarks_without_position;  // a subject of Barcodes.dat that is neither a robot nor a known landmark
       }
     }
   }
   auto by_time = [](const Sighting& a, const Sighting& b) { return a.t < b.t; };
-  std::stable_sort(robots_seen.begin(), robots_seen.end(), by_time);
-  std::stable_sort(landmarks_seen.begin(), landmarks_seen.end(), by_time);
-  rep.robot_sightings = static_cast<long>(robots_seen.size());
-  rep.landmark_sightings = static_cast<long>(landmarks_seen.size());
-  // A range-and-bearing sighting gives a distance row, a planar bearing row and, the two being
-  // simultaneous, a position row: the three types on the same data. Landmark sightings likewise.
-  auto rows_of = [](const std::vector<Sighting>& seen, const char* header) {
-    std::string csv = header;
-    for (const Sighting& s : seen) {
-      const std::string head = FormatDouble(s.t) + "," + std::to_string(s.i) + "," + std::to_string(s.j) + ",";
-      const double c = std::cos(s.bearing), sn = std::sin(s.bearing);
-      csv += head + "distance,,,,,,,," + FormatDouble(s.range) + "\n";
-      csv += head + "bearing," + FormatDouble(c) + "," + FormatDouble(sn) + ",0,,,,,\n";
-      csv += head + "position," + FormatDouble(s.range * c) + "," + FormatDouble(s.range * sn) + ",0,,,,,\n";
-    }
-    return csv;
-  };
-  WriteFileAtomic(out / "data" / "relative.csv", rows_of(robots_seen, "t,observer,target,type,x,y,z,qw,qx,qy,qz,d\n"));
-  // The landmarks' positions; their standard deviations (Landmark_Groundtruth.dat) are not used.
-  std::string lm = "landmark,x,y,z\n";
-  for (const auto& [id, v] : landmarks)
-    lm += std::to_string(id) + "," + FormatDouble(v[0]) + "," + FormatDouble(v[1]) + ",0\n";
-  WriteFileAtomic(out / "data" / "landmarks.csv", lm);
-  WriteFileAtomic(out / "data" / "landmark_relative.csv",
-                  rows_of(landmarks_seen, "t,observer,landmark,type,x,y,z,qw,qx,qy,qz,d\n"));
+  std::stable_sort(robots_seen->begin(), robots_seen->end(), by_time);
+  std::stable_sort(landmarks_seen->begin(), landmarks_seen->end(), by_time);
+  rep.robot_sightings = static_cast<long>(robots_seen->size());
+  rep.landmark_sightings = static_cast<long>(landmarks_seen->size());
+}
 
-  WriteFileAtomic(out / "run.yaml", RunYaml(out.filename().string(), "", t_start, rep.steps, o.dt, tol, with_truth));
-  if (o.window > 0) {
-    const int wsteps = static_cast<int>(std::lround(o.window / o.dt)) + 1;
-    for (int w = 0;; ++w) {
-      const double t0 = t_start + w * (wsteps - 1) * o.dt;
-      if (t0 + (wsteps - 1) * o.dt > rep.t_end + 1e-9) break;
-      std::vector<int> robots;
-      for (int r : with_truth) {
-        if (HasTruth(truth[r], t0, o.max_truth_gap)) robots.push_back(r);
-        else ++rep.windows_dropped_robots;
-      }
-      if (robots.empty()) continue;
-      char name[32];
-      std::snprintf(name, sizeof name, "w_%04d", w);
-      WriteFileAtomic(out / "windows" / name / "run.yaml", RunYaml(name, "../../", t0, wsteps, o.dt, tol, robots));
-      ++rep.windows;
-    }
+// A range-and-bearing sighting gives a distance row, a planar bearing row and, the two being
+// simultaneous, a position row: the three types on the same data. Landmark sightings likewise.
+std::string SightingRows(const std::vector<Sighting>& seen, const char* header) {
+  std::string csv = header;
+  for (const Sighting& s : seen) {
+    const std::string head = FormatDouble(s.t) + "," + std::to_string(s.i) + "," + std::to_string(s.j) + ",";
+    const double c = std::cos(s.bearing), sn = std::sin(s.bearing);
+    csv += head + "distance,,,,,,,," + FormatDouble(s.range) + "\n";
+    csv += head + "bearing," + FormatDouble(c) + "," + FormatDouble(sn) + ",0,,,,,\n";
+    csv += head + "position," + FormatDouble(s.range * c) + "," + FormatDouble(s.range * sn) + ",0,,,,,\n";
   }
+  return csv;
+}
+
+// windows/w_NNNN/run.yaml: consecutive windows of o.window seconds, each with the robots that have
+// truth at its start.
+void WriteWindows(const fs::path& out, const std::vector<int>& with_truth, const std::vector<Track>& truth,
+                  double t_start, double tol, const MrclamImportOptions& o, MrclamImportReport& rep) {
+  const int wsteps = static_cast<int>(std::lround(o.window / o.dt)) + 1;
+  for (int w = 0;; ++w) {
+    const double t0 = t_start + w * (wsteps - 1) * o.dt;
+    if (t0 + (wsteps - 1) * o.dt > rep.t_end + 1e-9) break;
+    std::vector<int> robots;
+    for (int r : with_truth) {
+      if (HasTruth(truth[r], t0, o.max_truth_gap)) robots.push_back(r);
+      else ++rep.windows_dropped_robots;
+    }
+    if (robots.empty()) continue;
+    char name[32];
+    std::snprintf(name, sizeof name, "w_%04d", w);
+    WriteFileAtomic(out / "windows" / name / "run.yaml", RunYaml(name, "../../", t0, wsteps, o.dt, tol, robots));
+    ++rep.windows;
+  }
+}
+
+// The counted drops as warnings, and import.yaml: what was read and what was dropped.
+std::string ImportYaml(const fs::path& dataset, int R, double tol, const MrclamImportOptions& o, MrclamImportReport& rep) {
   auto warn = [&](long n, const std::string& what) {
     if (n > 0) rep.warnings.push_back(std::to_string(n) + " " + what);
   };
@@ -327,7 +297,64 @@ MrclamImportReport ImportMrclam(const fs::path& dataset, const fs::path& out, co
   for (const auto& w : rep.warnings) y << "  - \"" << w << "\"\n";
   y << "out_of_order:" << (rep.out_of_order.empty() ? " []" : "") << "\n";
   for (const auto& w : rep.out_of_order) y << "  - \"" << w << "\"\n";
-  WriteFileAtomic(out / "import.yaml", y.str());
+  return y.str();
+}
+
+}  // namespace
+
+MrclamImportReport ImportMrclam(const fs::path& dataset, const fs::path& out, const MrclamImportOptions& o) {
+  o.Validate();
+  const double tol = o.tolerance >= 0 ? o.tolerance : o.dt / 2;
+  std::error_code ec;
+  if (!fs::is_directory(dataset, ec)) throw InputError(dataset, 0, "not a directory");
+  int R = 0;
+  while (fs::exists(dataset / ("Robot" + std::to_string(R + 1) + "_Odometry.dat"), ec)) ++R;
+  if (R == 0) throw InputError(dataset, 0, "no Robot1_Odometry.dat: not an MR.CLAM dataset directory");
+  MrclamImportReport rep;
+  rep.robots = R;
+  // Barcodes: subject → barcode; robots are subjects 1..R, landmarks the others.
+  std::map<int, int> subject_of;
+  for (const Row& r : ReadTable(dataset / "Barcodes.dat", 2)) subject_of[static_cast<int>(r.v[1])] = static_cast<int>(r.v[0]);
+  std::map<int, std::array<double, 4>> landmarks;
+  if (fs::exists(dataset / "Landmark_Groundtruth.dat", ec))
+    for (const Row& r : ReadTable(dataset / "Landmark_Groundtruth.dat", 5))
+      landmarks[static_cast<int>(r.v[0])] = {r.v[1], r.v[2], r.v[3], r.v[4]};
+  else
+    rep.warnings.push_back("no Landmark_Groundtruth.dat: landmark positions unknown, landmark sightings dropped");
+
+  fs::create_directories(out / "data");
+  std::vector<Track> truth(R + 1);
+  double t_start = -1e300, t_end = 1e300;
+  std::string gt = "t,robot,x,y,heading\n";
+  std::vector<int> with_truth;  // the robots of the run: those with ground truth
+  for (int r = 1; r <= R; ++r) {
+    const auto [first, last] = ImportRobot(dataset, out, r, o, &truth[r], &gt, rep);
+    if (truth[r].t.empty()) continue;
+    with_truth.push_back(r);
+    rep.truth_rows += static_cast<long>(truth[r].t.size());
+    t_start = std::max({t_start, first, truth[r].t.front()});
+    t_end = std::min(t_end, last);
+  }
+  if (with_truth.empty()) throw InputError(dataset, 0, "no robot has ground truth (RobotN_Groundtruth.dat)");
+  WriteFileAtomic(out / "data" / "ground_truth.csv", gt);
+  if (!(t_end > t_start + o.dt)) throw InputError(dataset, 0, "the robots' odometry and truth do not overlap in time");
+  rep.t_start = t_start;
+  rep.steps = static_cast<int>(std::floor((t_end - t_start) / o.dt + 1e-9)) + 1;
+  rep.t_end = t_start + (rep.steps - 1) * o.dt;
+
+  std::vector<Sighting> robots_seen, landmarks_seen;
+  ReadSightings(dataset, R, subject_of, landmarks, truth, o, &robots_seen, &landmarks_seen, rep);
+  WriteFileAtomic(out / "data" / "relative.csv", SightingRows(robots_seen, "t,observer,target,type,x,y,z,qw,qx,qy,qz,d\n"));
+  // The landmarks' positions; their standard deviations (Landmark_Groundtruth.dat) are not used.
+  std::string lm = "landmark,x,y,z\n";
+  for (const auto& [id, v] : landmarks)
+    lm += std::to_string(id) + "," + FormatDouble(v[0]) + "," + FormatDouble(v[1]) + ",0\n";
+  WriteFileAtomic(out / "data" / "landmarks.csv", lm);
+  WriteFileAtomic(out / "data" / "landmark_relative.csv",
+                  SightingRows(landmarks_seen, "t,observer,landmark,type,x,y,z,qw,qx,qy,qz,d\n"));
+  WriteFileAtomic(out / "run.yaml", RunYaml(out.filename().string(), "", t_start, rep.steps, o.dt, tol, with_truth));
+  if (o.window > 0) WriteWindows(out, with_truth, truth, t_start, tol, o, rep);
+  WriteFileAtomic(out / "import.yaml", ImportYaml(dataset, R, tol, o, rep));
   return rep;
 }
 

@@ -1,5 +1,6 @@
 #include "datasets/io/csv.h"
 
+#include <cstdio>
 #include <unistd.h>
 
 #include <charconv>
@@ -58,13 +59,7 @@ CsvReader::CsvReader(std::filesystem::path path, std::vector<std::string_view> e
     : path_(std::move(path)) {
   text_ = ReadFileToString(path_);
   // The header is the first line that is not blank or a comment.
-  while (pos_ < text_.size()) {
-    const std::size_t e = std::min(text_.find('\n', pos_), text_.size());
-    std::string_view line(text_.data() + pos_, e - pos_);
-    pos_ = e + 1;
-    line_ = next_line_++;
-    if (IsSkippable(Trim(line))) continue;
-    Split(line, &cells_);
+  if (NextLine()) {
     for (auto c : cells_) header_.emplace_back(c);
     bool ok = header_.size() >= expected_header.size();
     for (std::size_t i = 0; ok && i < expected_header.size(); ++i) ok = header_[i] == expected_header[i];
@@ -77,7 +72,7 @@ CsvReader::CsvReader(std::filesystem::path path, std::vector<std::string_view> e
   throw InputError(path_, 0, "empty file: expected the header '" + Join(expected_header) + "'");
 }
 
-bool CsvReader::Next() {
+bool CsvReader::NextLine() {
   while (pos_ < text_.size()) {
     const std::size_t e = std::min(text_.find('\n', pos_), text_.size());
     std::string_view line(text_.data() + pos_, e - pos_);
@@ -85,6 +80,13 @@ bool CsvReader::Next() {
     line_ = next_line_++;
     if (IsSkippable(Trim(line))) continue;
     Split(line, &cells_);
+    return true;
+  }
+  return false;
+}
+
+bool CsvReader::Next() {
+  if (NextLine()) {
     if (cells_.size() != header_.size()) {
       Fail("expected " + std::to_string(header_.size()) + " cells, found " +
            std::to_string(cells_.size()));
@@ -127,6 +129,12 @@ double CsvReader::Double(std::size_t col) const {
 }
 
 std::string CsvHeaderLine(const std::vector<std::string_view>& names) { return Join(names) + "\n"; }
+
+std::string FormatFixed(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
 
 std::string FormatDouble(double v) {
   char buf[64];

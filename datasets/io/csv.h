@@ -47,6 +47,8 @@ class CsvReader {
   std::filesystem::path path_;
   std::vector<std::string> header_;
   std::string text_;
+  // Splits the next line that is not blank or a comment into cells_; false at the end.
+  bool NextLine();
   std::size_t pos_ = 0;
   long next_line_ = 1;
   long line_ = 0;
@@ -58,6 +60,8 @@ std::string CsvHeaderLine(const std::vector<std::string_view>& names);
 
 // The shortest decimal form that reads back as the same double ("0.2", not "0.20000000000000001").
 std::string FormatDouble(double v);
+// v with `digits` decimals ("0.050"), for messages.
+std::string FormatFixed(double v, int digits);
 
 // Appends numbers so that they round-trip (shortest representation, like %.17g but shorter).
 class CsvLineWriter {

@@ -262,6 +262,7 @@ PoseTable ReadPoses(const fs::path& path, const std::map<int, SE3>* initial) {
 PoseTable ReadPoseTable(const fs::path& path) { return ReadPoses(path, nullptr); }
 
 Measurement ReadMeasurementCells(const CsvReader& r) { return ReadCells(r); }
+SE3 ReadPoseCells(const CsvReader& r, std::size_t col) { return ReadPose(r, col); }
 
 MeasurementSet ReadMeasurementSet(const fs::path& dir) {
   std::error_code ec;

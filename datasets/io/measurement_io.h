@@ -39,6 +39,10 @@ std::string FormatPoseTable(const PoseTable& poses);
 // "x,y,z,qw,qx,qy,qz" of T (round-trip digits, qw >= 0), no newline.
 std::string FormatPoseCells(const SE3& T);
 
+// The pose x,y,z,qw,qx,qy,qz in cells col..col+6 of the current row, with the readers' check of
+// the quaternion's norm.
+SE3 ReadPoseCells(const CsvReader& r, std::size_t col);
+
 // The type (cell 3) and the measurement cells (4..11: x,y,z,qw,qx,qy,qz,d) of the current row of a
 // file laid out as inter_robot.csv (relative.csv, landmark_relative.csv), with the readers'
 // checks: a known type, unit quaternions and bearings, d >= 0, unused cells empty.

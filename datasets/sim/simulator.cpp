@@ -40,18 +40,18 @@ double TriSlope(double s) { return (s - std::floor(s)) < 0.5 ? 4.0 : -4.0; }
 void AnalyticPath(const SimOptions& o, int i, double t, Vec3* p, Vec3* v) {
   // Robot i's path does not depend on the team size (Fig. 5 compares teams of 1..5).
   const double lateral = o.spacing * i;
-  if (o.path == "loops") {
+  if (o.path == SimPath::kLoops) {
     const double w = o.speed / o.radius;
     const double a = w * t + 2 * kPi * i / o.robots;
     *p = Vec3(o.spacing * i + o.radius * std::cos(a), o.radius * std::sin(a), 1 + o.climb * std::sin(2 * a));
     *v = Vec3(-o.radius * w * std::sin(a), o.radius * w * std::cos(a), 2 * w * o.climb * std::cos(2 * a));
-  } else if (o.path == "zigzag") {
+  } else if (o.path == SimPath::kZigzag) {
     // Distinct zig-zags: each robot its own lateral and vertical period and phase.
     const double P = o.period * (1 + 0.15 * i), Q = 1.7 * o.period * (1 + 0.1 * i);
     const double phase = 0.2 * i;
     *p = Vec3(o.speed * t, lateral + o.amplitude * Tri(t / P + phase), 1 + o.climb * Tri(t / Q + phase));
     *v = Vec3(o.speed, o.amplitude * TriSlope(t / P + phase) / P, o.climb * TriSlope(t / Q + phase) / Q);
-  } else if (o.path == "sinusoid") {
+  } else if (o.path == SimPath::kSinusoid) {
     const double w = 2 * kPi / o.period, phase = 0.7 * i;
     *p = Vec3(o.speed * t, lateral + o.amplitude * std::sin(w * t + phase), 1 + o.climb * std::sin(0.5 * w * t + phase));
     *v = Vec3(o.speed, o.amplitude * w * std::cos(w * t + phase), 0.5 * w * o.climb * std::cos(0.5 * w * t + phase));
@@ -91,8 +91,8 @@ std::vector<std::vector<Vec3>> SetpointPaths(const SimOptions& o, std::mt19937_6
   return pos;
 }
 
-SO3 RotationNoise(const std::string& model, double sigma, double kappa, std::mt19937_64& rng) {
-  if (model == "vmf") return SampleVmfRotation(kappa, rng);
+SO3 RotationNoise(RotationNoiseModel model, double sigma, double kappa, std::mt19937_64& rng) {
+  if (model == RotationNoiseModel::kVmf) return SampleVmfRotation(kappa, rng);
   std::normal_distribution<double> n(0, 1);
   return SO3::Exp(sigma * Vec3(n(rng), n(rng), n(rng)));
 }
@@ -109,15 +109,6 @@ void SimOptions::Validate() const {
   if (robots < 1 || robots > 100) fail("robots must be in 1..100");
   if (steps < 0) fail("steps must be >= 0");
   if (!(dt > 0)) fail("dt must be > 0");
-  if (path != "loops" && path != "zigzag" && path != "setpoint" && path != "parallel" && path != "sinusoid") {
-    fail("path must be loops, zigzag, setpoint, parallel or sinusoid, not '" + path + "'");
-  }
-  if (!ParseMeasurementType(type)) {
-    fail("type must be pose, orientation, position, bearing or distance, not '" + type + "'");
-  }
-  if (rotation_noise != "gaussian" && rotation_noise != "vmf") {
-    fail("rotation_noise must be gaussian or vmf, not '" + rotation_noise + "'");
-  }
   if (!(speed > 0)) fail("speed must be > 0");
   if (!(radius > 0) || !(period > 0)) fail("radius and period must be > 0");
   if (!(spacing >= 0) || !(climb >= 0) || !(range >= 0) || !(amplitude >= 0)) {
@@ -133,7 +124,7 @@ void SimOptions::Validate() const {
 
 PoseTable SimTrajectory(const SimOptions& o, std::uint64_t seed) {
   PoseTable truth;
-  if (o.path == "setpoint") {
+  if (o.path == SimPath::kSetpoint) {
     std::mt19937_64 path_rng(o.path_seed >= 0 ? SplitMix64(static_cast<std::uint64_t>(o.path_seed))
                                               : SplitMix64(seed ^ 0x70617468ULL));
     const auto pos = SetpointPaths(o, path_rng);
@@ -163,12 +154,12 @@ MeasurementSet Simulate(const SimOptions& o, std::uint64_t seed) {
   std::mt19937_64 drop_rng(o.neighbour_seed >= 0 ? SplitMix64(static_cast<std::uint64_t>(o.neighbour_seed))
                                                  : SplitMix64(seed ^ 0x64726f70ULL));
   std::uniform_real_distribution<double> uniform(0, 1);
-  const MeasurementType type = *ParseMeasurementType(o.type);
+  const MeasurementType type = o.type;
   MeasurementSet set;
   PoseTable truth = SimTrajectory(o, seed);
   for (int i = 1; i <= o.robots; ++i) {
     const SE3& T = truth[{i, 0}];
-    set.initial[i] = SE3(T.rotation() * RotationNoise("gaussian", o.initial_rot_sigma, 1, rng),
+    set.initial[i] = SE3(T.rotation() * RotationNoise(RotationNoiseModel::kGaussian, o.initial_rot_sigma, 1, rng),
                          T.translation() + Gauss3(o.initial_trans_sigma, rng));
   }
   for (int k = 0; k <= o.steps; ++k) {
@@ -220,15 +211,15 @@ MeasurementSet Simulate(const SimOptions& o, std::uint64_t seed) {
   std::ostringstream meta;
   meta << "# mrloc measurement set (docs/formats.md §2)\n"
        << "generator: mrloc simulate\n"
-       << "path: " << o.path << "\n"
+       << "path: " << NameOf(o.path) << "\n"
        << "robots: " << o.robots << "\n"
        << "steps: " << o.steps + 1 << "  # k = 0.." << o.steps << "\n"
        << "dt: " << f(o.dt) << "\n"
        << "seed: " << seed << "\n"
-       << "type: " << o.type << "\n"
+       << "type: " << NameOf(o.type) << "\n"
        << "noise:\n"
-       << "  rotation: " << o.rotation_noise << "  # right-multiplied noise rotation\n";
-  if (o.rotation_noise == "vmf") {
+       << "  rotation: " << NameOf(o.rotation_noise) << "  # right-multiplied noise rotation\n";
+  if (o.rotation_noise == RotationNoiseModel::kVmf) {
     meta << "  odom_kappa: " << f(o.odom_kappa) << "\n  meas_kappa: " << f(o.meas_kappa) << "\n";
   } else {
     meta << "  odom_rot_sigma: " << f(o.odom_rot_sigma) << "\n  meas_rot_sigma: " << f(o.meas_rot_sigma) << "\n";

@@ -26,6 +26,9 @@
 // the same standard library.
 #pragma once
 
+#include <span>
+#include <string_view>
+
 #include <cstdint>
 #include <string>
 
@@ -34,11 +37,24 @@
 
 namespace mrloc {
 
+// The robots' true paths (the table above).
+enum class SimPath { kLoops, kZigzag, kSetpoint, kParallel, kSinusoid };
+inline constexpr std::string_view kSimPathNames[] = {"loops", "zigzag", "setpoint", "parallel", "sinusoid"};
+inline std::span<const std::string_view> EnumNames(SimPath) { return kSimPathNames; }
+
+// The rotation noise of inter-time rows and of inter-robot rotations and bearings.
+enum class RotationNoiseModel {
+  kGaussian,  // Exp(σ·n), n ~ N(0, I₃)
+  kVmf,       // von Mises–Fisher on unit quaternions, concentration κ (vmf.h)
+};
+inline constexpr std::string_view kRotationNoiseModelNames[] = {"gaussian", "vmf"};
+inline std::span<const std::string_view> EnumNames(RotationNoiseModel) { return kRotationNoiseModelNames; }
+
 struct SimOptions {
   int robots = 5;                   // team size r (1..100)
   int steps = 200;                  // last step K; the set has steps 0..K
   double dt = 0.2;                  // seconds per step
-  std::string path = "loops";       // loops | zigzag | setpoint | parallel | sinusoid
+  SimPath path = SimPath::kLoops;   // loops | zigzag | setpoint | parallel | sinusoid
   double speed = 0.5;               // m/s along each path
   double radius = 4.0;              // loops: loop radius (m); setpoint: set-point orbit radius
   double spacing = 3.0;             // m between neighbouring robots' paths (across the motion)
@@ -50,8 +66,8 @@ struct SimOptions {
   double drop_fraction = 0.25;      // fraction of the potential inter-robot measurements dropped
   std::int64_t neighbour_seed = -1; // >= 0 holds the drop pattern fixed across trials
   bool both_directions = false;     // if true, i→j and j→i are separate potential measurements
-  std::string type = "pose";        // inter-robot measurement type written
-  std::string rotation_noise = "gaussian";  // gaussian | vmf
+  MeasurementType type = MeasurementType::kPose;  // inter-robot measurement type written
+  RotationNoiseModel rotation_noise = RotationNoiseModel::kGaussian;  // gaussian | vmf
   double odom_rot_sigma = 0.01;     // gaussian: rad per axis, inter-time rotation noise
   double meas_rot_sigma = 0.01;     // gaussian: rad per axis, inter-robot rotation and bearing noise
   double odom_kappa = 1e4;          // vmf: concentration of the inter-time rotation noise

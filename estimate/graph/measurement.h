@@ -2,6 +2,7 @@
 // Robot i observes robot j; every quantity is expressed in the observer's frame i.
 #pragma once
 
+#include <span>
 #include <optional>
 #include <string_view>
 #include <variant>
@@ -18,6 +19,9 @@ inline constexpr MeasurementType kAllMeasurementTypes[] = {
 
 // "pose", "orientation", "position", "bearing", "distance" (docs/formats.md §2).
 std::string_view ToString(MeasurementType type);
+// The names, in enum order, for options fields (estimate/common/fields.h).
+inline constexpr std::string_view kMeasurementTypeNames[] = {"pose", "orientation", "position", "bearing", "distance"};
+inline std::span<const std::string_view> EnumNames(MeasurementType) { return kMeasurementTypeNames; }
 std::optional<MeasurementType> ParseMeasurementType(std::string_view name);
 
 // T_ij: maps points in frame j into frame i.

@@ -91,17 +91,17 @@ namespace {
 
 SimOptions NoiseFree(const std::string& path, const std::string& type = "pose") {
   SimOptions o;
-  o.path = path;
-  o.type = type;
+  o.path = *ParseEnum<SimPath>(path);
+  o.type = *ParseMeasurementType(type);
   o.steps = 120;
   o.drop_fraction = 0;
   o.odom_rot_sigma = o.odom_trans_sigma = o.meas_rot_sigma = o.meas_trans_sigma = o.distance_sigma = 0;
   return o;
 }
 
-class SimPath : public ::testing::TestWithParam<std::string> {};
+class SimPaths : public ::testing::TestWithParam<std::string> {};
 
-TEST_P(SimPath, NoiseFreeOdometryComposesToTruthAndSpeedIsRespected) {
+TEST_P(SimPaths, NoiseFreeOdometryComposesToTruthAndSpeedIsRespected) {
   const SimOptions o = NoiseFree(GetParam());
   const MeasurementSet s = Simulate(o, 3);
   const PoseTable& truth = *s.truth;
@@ -126,7 +126,7 @@ TEST_P(SimPath, NoiseFreeOdometryComposesToTruthAndSpeedIsRespected) {
   EXPECT_GT((a.rotation() * Vec3::UnitX()).dot(step.normalized()), 0.5) << GetParam();
 }
 
-INSTANTIATE_TEST_SUITE_P(Paths, SimPath,
+INSTANTIATE_TEST_SUITE_P(Paths, SimPaths,
                          ::testing::Values("loops", "zigzag", "setpoint", "parallel", "sinusoid"));
 
 TEST(Simulator, RobotPathsDoNotDependOnTeamSize) {
@@ -192,7 +192,7 @@ std::vector<std::tuple<int, int, int>> Pattern(const MeasurementSet& s) {
 
 TEST(Simulator, NeighbourPatternAndPathsCanBeHeldFixedAcrossTrials) {
   SimOptions o;
-  o.path = "zigzag";
+  o.path = SimPath::kZigzag;
   o.steps = 100;
   EXPECT_NE(Pattern(Simulate(o, 1)), Pattern(Simulate(o, 2)));  // default: drops vary per trial
   o.neighbour_seed = 7;
@@ -200,7 +200,7 @@ TEST(Simulator, NeighbourPatternAndPathsCanBeHeldFixedAcrossTrials) {
   EXPECT_EQ(Pattern(a), Pattern(b));  // same pattern, different noise
   EXPECT_FALSE(a.inter_time[5].T_prev_curr.IsApprox(b.inter_time[5].T_prev_curr, 1e-9));
 
-  o.path = "setpoint";
+  o.path = SimPath::kSetpoint;
   o.neighbour_seed = -1;
   EXPECT_FALSE(SimTrajectory(o, 1).at({1, 50}).IsApprox(SimTrajectory(o, 2).at({1, 50}), 1e-6));
   o.path_seed = 11;
@@ -209,7 +209,7 @@ TEST(Simulator, NeighbourPatternAndPathsCanBeHeldFixedAcrossTrials) {
 
 TEST(Simulator, VmfOdometryNoiseHasTheRequestedConcentration) {
   SimOptions o;
-  o.rotation_noise = "vmf";
+  o.rotation_noise = RotationNoiseModel::kVmf;
   o.odom_kappa = 400;
   o.steps = 2000;
   o.robots = 2;
@@ -224,17 +224,10 @@ TEST(Simulator, VmfOdometryNoiseHasTheRequestedConcentration) {
   EXPECT_NEAR(sum_w / n, VmfMeanResultantLength(400), 2e-4);
 }
 
-TEST(Simulator, ValidateNamesBadChoices) {
+TEST(Simulator, ValidateNamesBadValues) {
+  // Bad choices (path, type, rotation_noise) cannot be set: they are enums, rejected when read
+  // (tests/pipeline/test_config.cpp).
   SimOptions o;
-  o.path = "spiral";
-  EXPECT_THROW(o.Validate(), UsageError);
-  o = {};
-  o.type = "velocity";
-  EXPECT_THROW(o.Validate(), UsageError);
-  o = {};
-  o.rotation_noise = "cauchy";
-  EXPECT_THROW(o.Validate(), UsageError);
-  o = {};
   o.meas_kappa = 0;
   EXPECT_THROW(o.Validate(), UsageError);
 }

@@ -45,6 +45,14 @@ TEST(Config, RejectsUnknownKeysSectionsTypesAndInvalidValues) {
             "neighbour_seed, both_directions, type, rotation_noise, odom_rot_sigma, meas_rot_sigma, "
             "odom_kappa, meas_kappa, odom_trans_sigma, meas_trans_sigma, distance_sigma, "
             "initial_rot_sigma, initial_trans_sigma)");
+  test::WriteText(f, "simulate:\n  path: spiral\n");
+  EXPECT_EQ(ErrorOf([&] { LoadSimulateOptions(f); }),
+            f.string() + ":2: simulate.path: expected loops, zigzag, setpoint, parallel or sinusoid, got 'spiral'");
+  test::WriteText(f, "simulate:\n  type: velocity\n  rotation_noise: vmf\n");
+  EXPECT_NE(ErrorOf([&] { LoadSimulateOptions(f); }).find(":2: simulate.type: expected pose, orientation, position, bearing or distance, got 'velocity'"),
+            std::string::npos);
+  test::WriteText(f, "simulate:\n  rotation_noise: cauchy\n");
+  EXPECT_NE(ErrorOf([&] { LoadSimulateOptions(f); }).find("expected gaussian or vmf, got 'cauchy'"), std::string::npos);
   test::WriteText(f, "simulate:\n  robots: three\n");
   EXPECT_EQ(ErrorOf([&] { LoadSimulateOptions(f); }),
             f.string() + ":2: simulate.robots: expected a whole number, got 'three'");

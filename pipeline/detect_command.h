@@ -1,5 +1,5 @@
-// The image stages behind `mrloc detect` and `mrloc calibrate` (docs/detection.md,
-// docs/calibration.md): pure functions over request structs, as in commands.h.
+// `mrloc detect` (docs/detection.md): tags in a camera's images → relative poses (onboard) or
+// planar ground truth (overhead), each frame associated with a step (datasets/io/steps.h).
 #pragma once
 
 #include <filesystem>
@@ -7,7 +7,6 @@
 #include <string>
 #include <vector>
 
-#include "calib/intrinsics.h"
 #include "detect/apriltag.h"
 #include "detect/corners.h"
 #include "detect/overhead.h"
@@ -15,16 +14,6 @@
 #include "pipeline/commands.h"
 
 namespace mrloc {
-
-// One row of an image list (header t,file; files relative to the list's folder).
-struct ImageListRow {
-  double t = 0;
-  std::string file;             // as written
-  std::filesystem::path path;   // resolved
-  long line = 0;
-};
-// Reads an image list; malformed rows are InputError FILE:LINE. Files are not opened.
-std::vector<ImageListRow> ReadImageList(const std::filesystem::path& csv);
 
 // mrloc detect IMAGES.csv --camera CAM.yaml --targets TARGETS.yaml (--observer I | --overhead O.yaml) --out DIR
 struct DetectRequest {
@@ -63,31 +52,5 @@ struct DetectReport {
   std::vector<std::string> warnings;  // one line per bad frame (also counted above)
 };
 DetectReport RunDetect(const DetectRequest& request, const CommandIo& io);
-
-// mrloc calibrate intrinsics IMAGES... --board SPEC --out CAM.yaml
-struct CalibrateIntrinsicsRequest {
-  std::vector<std::filesystem::path> images;
-  IntrinsicsOptions options;
-  std::filesystem::path out;
-};
-IntrinsicsResult RunCalibrateIntrinsics(const CalibrateIntrinsicsRequest& request, const CommandIo& io);
-
-// mrloc calibrate overhead IMAGES... --camera CAM.yaml --targets TARGETS.yaml --out OVERHEAD.yaml
-// Floor tags are robot 0's tags in the target map (T_target_tag = T_world_tag).
-struct CalibrateOverheadRequest {
-  std::vector<std::filesystem::path> images;  // the fixed overhead camera; all are fitted jointly
-  std::filesystem::path camera;
-  std::filesystem::path targets;
-  std::filesystem::path out;
-  DetectorOptions detector;
-  TargetPoseOptions pose;
-};
-struct CalibrateOverheadReport {
-  SE3 T_world_cam;
-  double rms_px = 0;
-  std::vector<int> tag_ids;
-  int images_used = 0;
-};
-CalibrateOverheadReport RunCalibrateOverhead(const CalibrateOverheadRequest& request, const CommandIo& io);
 
 }  // namespace mrloc
