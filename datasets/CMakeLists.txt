@@ -1,5 +1,6 @@
 # mrloc::datasets: measurement-set and pose-file readers and writers, simulators.
 add_library(mrloc_datasets
+  io/covariance_io.cpp
   io/csv.cpp
   io/image_list.cpp
   io/measurement_io.cpp

@@ -13,6 +13,7 @@ add_library(mrloc_estimate
   graph/linearization.cpp
   graph/measurement.cpp
   graph/measurement_set.cpp
+  graph/noise.cpp
   graph/project.cpp
   graph/variant.cpp
   lie/se3.cpp

@@ -37,7 +37,7 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
   std::filesystem::create_directories(req.out / "stages");
   StageRunner runner(req.force, &rep.stages, &rep.warnings, io.log);
   ProcessContext c{run, req, io, runner, req.out / "stages", RunConfigYaml(run), {run.t0, run.dt, run.Tolerance()}, {}};
-  c.upstream.Add("measurements v2").Add(c.options);
+  c.upstream.Add("measurements v3").Add(c.options);
   for (const auto& v : req.variants) c.upstream.Add(v);
 
   CheckCalibration(c);

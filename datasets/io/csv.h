@@ -24,6 +24,8 @@ class CsvReader {
   // 1-based line number of the current row.
   long line() const { return line_; }
   const std::filesystem::path& path() const { return path_; }
+  // Every column name of the header, the expected ones first.
+  const std::vector<std::string>& header() const { return header_; }
   std::size_t num_cells() const { return cells_.size(); }
 
   bool Empty(std::size_t col) const { return Cell(col).empty(); }

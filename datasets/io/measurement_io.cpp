@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "datasets/io/covariance_io.h"
 #include "datasets/io/csv.h"
 #include "estimate/common/error.h"
 
@@ -80,13 +81,15 @@ void AppendPose(CsvLineWriter& w, const SE3& T) {
   w.Double(t.x()).Double(t.y()).Double(t.z()).Double(q.w()).Double(q.x()).Double(q.y()).Double(q.z());
 }
 
-std::map<int, SE3> ReadInitial(const fs::path& path) {
+std::map<int, SE3> ReadInitial(const fs::path& path, std::map<int, Mat6>* cov) {
   CsvReader r(path, Header(kInitialHeader));
+  const bool with_cov = HasCovarianceColumns(r, std::size(kInitialHeader));
   std::map<int, SE3> initial;
   while (r.Next()) {
     const int robot = ReadRobot(r, 0, nullptr);
     const SE3 T = ReadPose(r, 1);
     if (!initial.emplace(robot, T).second) r.Fail("duplicate robot " + std::to_string(robot));
+    if (with_cov) (*cov)[robot] = ReadCovarianceCells(r, std::size(kInitialHeader), 6);
   }
   if (initial.empty()) throw InputError(path, 0, "no robots: at least one row is needed");
   return initial;
@@ -94,6 +97,7 @@ std::map<int, SE3> ReadInitial(const fs::path& path) {
 
 std::vector<InterTimeRow> ReadInterTime(const fs::path& path, const std::map<int, SE3>& initial) {
   CsvReader r(path, Header(kInterTimeHeader));
+  const bool with_cov = HasCovarianceColumns(r, std::size(kInterTimeHeader));
   std::vector<InterTimeRow> rows;
   std::set<int> seen;  // robots seen at step `k`
   int k_prev = 1;
@@ -121,7 +125,8 @@ std::vector<InterTimeRow> ReadInterTime(const fs::path& path, const std::map<int
     if (!seen.insert(robot).second) {
       r.Fail("duplicate row for robot " + std::to_string(robot) + " at k = " + std::to_string(k));
     }
-    rows.push_back({k, robot, ReadPose(r, 2), r.line()});
+    rows.push_back({k, robot, ReadPose(r, 2), r.line(),
+                    with_cov ? ReadCovarianceCells(r, std::size(kInterTimeHeader), 6) : Covariance()});
     k_prev = k;
   }
   if (!rows.empty()) close_step(k_prev, 0);
@@ -198,6 +203,7 @@ void ReadStepAndObserver(const CsvReader& r, const std::vector<Row>& rows, const
 std::vector<InterRobotRow> ReadInterRobot(const fs::path& path, const std::map<int, SE3>& initial,
                                           int last_inter_time_step) {
   CsvReader r(path, Header(kInterRobotHeader));
+  const bool with_cov = HasCovarianceColumns(r, std::size(kInterRobotHeader));
   std::vector<InterRobotRow> rows;
   while (r.Next()) {
     InterRobotRow row;
@@ -205,6 +211,7 @@ std::vector<InterRobotRow> ReadInterRobot(const fs::path& path, const std::map<i
     row.target = ReadRobot(r, 2, &initial);
     if (row.observer == row.target) r.Fail("observer and target are both robot " + std::to_string(row.target));
     row.z = ReadCells(r);
+    if (with_cov) row.cov = ReadCovarianceCells(r, std::size(kInterRobotHeader), TangentDim(TypeOf(row.z)));
     row.source_line = r.line();
     rows.push_back(std::move(row));
   }
@@ -224,6 +231,7 @@ std::map<int, Vec3> ReadLandmarks(const fs::path& path) {
 std::vector<LandmarkRow> ReadInterLandmark(const fs::path& path, const std::map<int, SE3>& initial,
                                            const std::map<int, Vec3>& landmarks, int last_inter_time_step) {
   CsvReader r(path, Header(kInterLandmarkHeader));
+  const bool with_cov = HasCovarianceColumns(r, std::size(kInterLandmarkHeader));
   std::vector<LandmarkRow> rows;
   while (r.Next()) {
     LandmarkRow row;
@@ -235,6 +243,7 @@ std::vector<LandmarkRow> ReadInterLandmark(const fs::path& path, const std::map<
     row.z = ReadCells(r);
     if (!IsPointType(TypeOf(row.z)))
       r.Fail("type " + std::string(r.Str(3)) + ": a landmark is a point, so only position, bearing and distance");
+    if (with_cov) row.cov = ReadCovarianceCells(r, std::size(kInterLandmarkHeader), TangentDim(TypeOf(row.z)));
     row.source_line = r.line();
     rows.push_back(std::move(row));
   }
@@ -270,7 +279,7 @@ MeasurementSet ReadMeasurementSet(const fs::path& dir) {
   if (!fs::is_directory(dir, ec)) throw InputError(dir, 0, "not a directory");
   MeasurementSet set;
   set.source = dir;
-  set.initial = ReadInitial(dir / "initial.csv");
+  set.initial = ReadInitial(dir / "initial.csv", &set.initial_cov);
   set.inter_time = ReadInterTime(dir / "inter_time.csv", set.initial);
   const int K = set.inter_time.empty() ? 0 : set.inter_time.back().k;
   set.inter_robot = ReadInterRobot(dir / "inter_robot.csv", set.initial, K);
@@ -328,18 +337,35 @@ void AppendMeasurementCells(CsvLineWriter& w, const Measurement& m) {
       m);
 }
 
-}  // namespace
+// The header line of a file with these columns, and the covariance columns if `with_cov`.
+template <std::size_t N>
+std::string HeaderLine(const std::string_view (&names)[N], bool with_cov) {
+  std::vector<std::string_view> h = Header(names);
+  if (with_cov)
+    for (const auto& c : CovarianceColumns()) h.push_back(c);
+  return CsvHeaderLine(h);
+}
 
-std::string FormatInterRobot(const std::vector<InterRobotRow>& rows) {
-  std::string out = CsvHeaderLine(Header(kInterRobotHeader));
-  out.reserve(rows.size() * 100);
+// inter_robot.csv and inter_landmark.csv: `other` is the target or the landmark.
+template <class Row, std::size_t N, class Other>
+std::string FormatSightings(const std::vector<Row>& rows, const std::string_view (&header)[N], Other other) {
+  const bool with_cov = EveryRowHasCovariance(rows);
+  std::string out = HeaderLine(header, with_cov);
+  out.reserve(rows.size() * (with_cov ? 300 : 100));
   CsvLineWriter w(&out);
-  for (const InterRobotRow& row : rows) {
-    w.Int(row.k).Int(row.observer).Int(row.target);
+  for (const Row& row : rows) {
+    w.Int(row.k).Int(row.observer).Int(other(row));
     AppendMeasurementCells(w, row.z);
+    if (with_cov) AppendCovarianceCells(w, row.cov);
     w.End();
   }
   return out;
+}
+
+}  // namespace
+
+std::string FormatInterRobot(const std::vector<InterRobotRow>& rows) {
+  return FormatSightings(rows, kInterRobotHeader, [](const InterRobotRow& r) { return r.target; });
 }
 
 std::string FormatLandmarks(const std::map<int, Vec3>& landmarks) {
@@ -353,36 +379,33 @@ std::string FormatLandmarks(const std::map<int, Vec3>& landmarks) {
 }
 
 std::string FormatInterLandmark(const std::vector<LandmarkRow>& rows) {
-  std::string out = CsvHeaderLine(Header(kInterLandmarkHeader));
-  out.reserve(rows.size() * 80);
-  CsvLineWriter w(&out);
-  for (const LandmarkRow& row : rows) {
-    w.Int(row.k).Int(row.observer).Int(row.landmark);
-    AppendMeasurementCells(w, row.z);
-    w.End();
-  }
-  return out;
+  return FormatSightings(rows, kInterLandmarkHeader, [](const LandmarkRow& r) { return r.landmark; });
 }
 
 void WriteMeasurementSet(const fs::path& dir, const MeasurementSet& set) {
   fs::create_directories(dir);
   {
-    std::string out = CsvHeaderLine(Header(kInitialHeader));
+    bool with_cov = !set.initial_cov.empty();
+    for (const auto& [robot, T] : set.initial) with_cov = with_cov && set.initial_cov.count(robot);
+    std::string out = HeaderLine(kInitialHeader, with_cov);
     CsvLineWriter w(&out);
     for (const auto& [robot, T] : set.initial) {
       w.Int(robot);
       AppendPose(w, T);
+      if (with_cov) AppendCovarianceCells(w, set.initial_cov.at(robot));
       w.End();
     }
     WriteFileAtomic(dir / "initial.csv", out);
   }
   {
-    std::string out = CsvHeaderLine(Header(kInterTimeHeader));
-    out.reserve(set.inter_time.size() * 120);
+    const bool with_cov = EveryRowHasCovariance(set.inter_time);
+    std::string out = HeaderLine(kInterTimeHeader, with_cov);
+    out.reserve(set.inter_time.size() * (with_cov ? 400 : 120));
     CsvLineWriter w(&out);
     for (const InterTimeRow& r : set.inter_time) {
       w.Int(r.k).Int(r.robot);
       AppendPose(w, r.T_prev_curr);
+      if (with_cov) AppendCovarianceCells(w, r.cov);
       w.End();
     }
     WriteFileAtomic(dir / "inter_time.csv", out);

@@ -148,6 +148,48 @@ PoseTable SimTrajectory(const SimOptions& o, std::uint64_t seed) {
   return truth;
 }
 
+namespace {
+
+// Per-axis variance of the rotation noise: σ² (Gaussian) or the VMF tangent variance.
+double RotationVariance(const SimOptions& o, double sigma, double kappa) {
+  return o.rotation_noise == RotationNoiseModel::kVmf ? VmfTangentVariance(kappa) : sigma * sigma;
+}
+
+Mat6 PoseCovariance(double trans_var, double rot_var) {
+  Mat6 c = Mat6::Zero();
+  c.diagonal() << trans_var, trans_var, trans_var, rot_var, rot_var, rot_var;
+  return c;
+}
+
+// The covariance of the noise each row was drawn with (docs/formats.md §2.1). A translation
+// t + δ, δ ~ N(0, σ²I), of T = (R, t) is ρ = Jl(φ)⁻¹Rᵀδ in T·Exp(ξ): σ²I to first order, as δ is
+// isotropic. A rotation R·ΔR is φ = Log(ΔR) exactly. A bearing Exp(φ)τ moves by φ × τ, whose
+// tangent part is isotropic: var·I₂. A file whose noise has a zero variance gets none (its
+// matrix would be singular); initial.csv gets one only when its pose is noisy.
+void AttachCovariances(const SimOptions& o, MeasurementSet* set) {
+  const double odom_t = o.odom_trans_sigma * o.odom_trans_sigma;
+  const double odom_r = RotationVariance(o, o.odom_rot_sigma, o.odom_kappa);
+  if (odom_t > 0 && odom_r > 0)
+    for (InterTimeRow& r : set->inter_time) r.cov = PoseCovariance(odom_t, odom_r);
+  const double meas_t = o.meas_trans_sigma * o.meas_trans_sigma;
+  const double meas_r = RotationVariance(o, o.meas_rot_sigma, o.meas_kappa);
+  Covariance meas = Covariance::Zero(1, 1);
+  switch (o.type) {
+    case MeasurementType::kPose: meas = PoseCovariance(meas_t, meas_r); break;
+    case MeasurementType::kOrientation: meas = Covariance::Identity(3, 3) * meas_r; break;
+    case MeasurementType::kPosition: meas = Covariance::Identity(3, 3) * meas_t; break;
+    case MeasurementType::kBearing: meas = Covariance::Identity(2, 2) * meas_r; break;
+    case MeasurementType::kDistance: meas = Covariance::Identity(1, 1) * (o.distance_sigma * o.distance_sigma); break;
+  }
+  if (meas.diagonal().minCoeff() > 0)
+    for (InterRobotRow& r : set->inter_robot) r.cov = meas;
+  const double init_t = o.initial_trans_sigma * o.initial_trans_sigma, init_r = o.initial_rot_sigma * o.initial_rot_sigma;
+  if (init_t > 0 && init_r > 0)
+    for (const auto& [robot, T] : set->initial) set->initial_cov[robot] = PoseCovariance(init_t, init_r);
+}
+
+}  // namespace
+
 MeasurementSet Simulate(const SimOptions& o, std::uint64_t seed) {
   o.Validate();
   std::mt19937_64 rng(seed);
@@ -167,7 +209,7 @@ MeasurementSet Simulate(const SimOptions& o, std::uint64_t seed) {
       for (int i = 1; i <= o.robots; ++i) {
         const SE3 T = truth[{i, k - 1}].Inverse() * truth[{i, k}];
         const SO3 dR = RotationNoise(o.rotation_noise, o.odom_rot_sigma, o.odom_kappa, rng);
-        set.inter_time.push_back({k, i, SE3(T.rotation() * dR, T.translation() + Gauss3(o.odom_trans_sigma, rng)), 0});
+        set.inter_time.push_back({k, i, SE3(T.rotation() * dR, T.translation() + Gauss3(o.odom_trans_sigma, rng)), 0, {}});
       }
     }
     for (int i = 1; i <= o.robots; ++i) {
@@ -202,10 +244,11 @@ MeasurementSet Simulate(const SimOptions& o, std::uint64_t seed) {
             break;
           }
         }
-        set.inter_robot.push_back({k, i, j, z, 0});
+        set.inter_robot.push_back({k, i, j, z, 0, {}});
       }
     }
   }
+  AttachCovariances(o, &set);
   set.truth = std::move(truth);
   const auto f = [](double v) { return FormatDouble(v); };
   std::ostringstream meta;

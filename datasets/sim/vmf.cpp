@@ -1,5 +1,6 @@
 #include "datasets/sim/vmf.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "estimate/common/check.h"
@@ -55,6 +56,24 @@ double VmfMeanResultantLength(double kappa) {
     return series(2) / series(1);
   }
   return std::cyl_bessel_i(2.0, kappa) / std::cyl_bessel_i(1.0, kappa);
+}
+
+double VmfTangentVariance(double kappa) {
+  MRLOC_CHECK(kappa > 0 && std::isfinite(kappa), "VMF concentration " << kappa);
+  // The mass lies within a few 1/√κ of ψ = 0 (and of π for small κ): integrate where it is.
+  const double upper = std::min(M_PI, 60 / std::sqrt(kappa));
+  const int n = 20000;  // even
+  const double h = upper / n;
+  double mass = 0, moment = 0;
+  for (int i = 0; i <= n; ++i) {
+    const double psi = i * h;
+    const double w = (i == 0 || i == n) ? 1 : (i % 2 ? 4 : 2);
+    const double density = std::exp(kappa * (std::cos(psi) - 1)) * std::sin(psi) * std::sin(psi);
+    const double angle = 2 * std::min(psi, M_PI - psi);
+    mass += w * density;
+    moment += w * density * angle * angle;
+  }
+  return moment / mass / 3;
 }
 
 }  // namespace mrloc

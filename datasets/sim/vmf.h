@@ -22,4 +22,10 @@ SO3 SampleVmfRotation(double kappa, std::mt19937_64& rng);
 // E[qw] under VMF(identity, κ) on S³: the mean resultant length A₄(κ) = I₂(κ)/I₁(κ).
 double VmfMeanResultantLength(double kappa);
 
+// The per-axis variance E[φφᵀ]/I of the rotation vector φ = Log(q) of a VMF(identity, κ) sample:
+// E‖φ‖²/3, by Simpson quadrature of the density of the half angle ψ of q, ∝ e^{κ cos ψ} sin²ψ on
+// [0, π], with ‖φ‖ = 2·min(ψ, π − ψ) (q and −q are one rotation). ≈ 4/κ for large κ. This is the
+// simulator's covariance of VMF rotation noise (isotropic, so exact up to the quadrature).
+double VmfTangentVariance(double kappa);
+
 }  // namespace mrloc

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "estimate/graph/measurement.h"
+#include "estimate/graph/noise.h"
 
 namespace mrloc {
 
@@ -33,6 +34,7 @@ struct InterTimeRow {
   int robot = 0;
   SE3 T_prev_curr;
   long source_line = 0;  // line in inter_time.csv, 0 if not read from a file
+  Covariance cov;        // 6×6 of ξ in T_prev_curr·Exp(ξ); empty: none given (noise.h)
 };
 
 // Robot `observer` (i) measured robot `target` (j) at step k.
@@ -42,6 +44,7 @@ struct InterRobotRow {
   int target = 0;
   Measurement z;
   long source_line = 0;  // line in inter_robot.csv, 0 if not read from a file
+  Covariance cov;        // z's covariance, TangentDim(TypeOf(z)) square; empty: none given
 };
 
 // Robot `observer` (i) measured landmark `landmark` (ℓ) at step k. A landmark is a point with a
@@ -54,6 +57,7 @@ struct LandmarkRow {
   Vec3 p_0l = Vec3::Zero();  // the landmark's known position in frame 0, from landmarks.csv
   Measurement z;
   long source_line = 0;      // line in inter_landmark.csv, 0 if not read from a file
+  Covariance cov;            // z's covariance, as for InterRobotRow; empty: none given
 };
 
 // Whether a measurement type can be made of a landmark (a point): position, bearing, distance.
@@ -72,6 +76,7 @@ struct StepRows {
 struct MeasurementSet {
   std::filesystem::path source;              // directory read from (for messages), may be empty
   std::map<int, SE3> initial;                // robot → T_0i(0), Assumption 1
+  std::map<int, Mat6> initial_cov;           // robot → covariance of T_0i(0)·Exp(ξ); none: known exactly
   std::vector<InterTimeRow> inter_time;      // non-decreasing k >= 1
   std::vector<InterRobotRow> inter_robot;    // non-decreasing k >= 0
   std::map<int, Vec3> landmarks;             // landmark → p_0l (landmarks.csv, optional)

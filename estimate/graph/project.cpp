@@ -17,7 +17,8 @@ MeasurementSet ProjectMeasurementSet(const MeasurementSet& set, MeasurementType 
                            std::to_string(row.observer) +
                            " has zero translation, so it has no bearing");
     }
-    row.z = *z;
+    if (row.cov.size() > 0) row.cov = *ProjectPoseCovariance(*pose, row.cov, to);  // exists where z does
+    row.z = *z;  // last: `pose` points into it
   }
   return out;
 }

@@ -7,7 +7,8 @@
 
 namespace mrloc {
 
-// Replaces every inter-robot pose row by its `to` part; other rows are kept as they are.
+// Replaces every inter-robot pose row by its `to` part, and its covariance, if it has one, by the
+// covariance of that part (ProjectPoseCovariance, noise.h); other rows are kept as they are.
 // `to` must not be kPose (CHECK). A pose with zero translation has no bearing: InputError at
 // its source line.
 MeasurementSet ProjectMeasurementSet(const MeasurementSet& set, MeasurementType to);

@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "datasets/io/covariance_io.h"
 #include "datasets/io/csv.h"
 #include "datasets/io/measurement_io.h"
 #include "estimate/common/error.h"
@@ -16,24 +17,30 @@ namespace mrloc {
 namespace fs = std::filesystem;
 namespace {
 
-// The rows of stages/odometry and stages/detect_I, up to step K.
+// The rows of stages/odometry and stages/detect_I, up to step K, with their covariances.
 void ReadStageRows(const ProcessContext& c, int K, MeasurementSet* set) {
   CsvReader r(c.stages / "odometry" / "inter_time.csv", {"k", "robot", "x", "y", "z", "qw", "qx", "qy", "qz"});
-  while (r.Next()) set->inter_time.push_back({r.Int(0), r.Int(1), ReadPoseCells(r, 2), r.line()});
+  const bool odo_cov = HasCovarianceColumns(r, 9);
+  while (r.Next())
+    set->inter_time.push_back(
+        {r.Int(0), r.Int(1), ReadPoseCells(r, 2), r.line(), odo_cov ? ReadCovarianceCells(r, 9, 6) : Covariance()});
   for (const auto& rc : c.run.robots) {
     if (rc.images.empty()) continue;
     CsvReader d(c.stages / ("detect_" + std::to_string(rc.id)) / "inter_robot.csv",
                 {"k", "observer", "target", "type", "x", "y", "z", "qw", "qx", "qy", "qz", "d"});
+    const bool det_cov = HasCovarianceColumns(d, 12);
     while (d.Next()) {
       const int k = d.Int(0);
       if (k > K) continue;
-      set->inter_robot.push_back({k, d.Int(1), d.Int(2), PoseMeasurement{ReadPoseCells(d, 4)}, d.line()});
+      set->inter_robot.push_back({k, d.Int(1), d.Int(2), PoseMeasurement{ReadPoseCells(d, 4)}, d.line(),
+                                  det_cov ? ReadCovarianceCells(d, 12, 6) : Covariance()});
     }
   }
 }
 
 // relative.csv or landmark_relative.csv: rows at times, associated with steps 0..K
-// (datasets/io/steps.h). `each(row, k, observer, other, z)` takes a row of a robot of the run and
+// (datasets/io/steps.h), with their covariance columns if the file has them. `each(row, k,
+// observer, other, z, cov)` takes a row of a robot of the run and
 // returns false when `other` is not in the run. Rows of another time span are only counted.
 template <class Each>
 void ReadTimedRows(const ProcessContext& c, const std::string& rel, const char* other_column, int K,
@@ -42,6 +49,7 @@ void ReadTimedRows(const ProcessContext& c, const std::string& rel, const char* 
   for (const auto& rc : c.run.robots) ids.insert(rc.id);
   const fs::path file = c.run.Path(rel);
   CsvReader r(file, {"t", "observer", other_column, "type", "x", "y", "z", "qw", "qx", "qy", "qz", "d"});
+  const bool with_cov = HasCovarianceColumns(r, 12);
   long unassociated = 0, unknown_robot = 0, outside = 0;
   while (r.Next()) {
     const double t = r.Double(0);
@@ -55,7 +63,8 @@ void ReadTimedRows(const ProcessContext& c, const std::string& rel, const char* 
       continue;
     }
     const Measurement z = ReadMeasurementCells(r);
-    if (!ids.count(r.Int(1)) || !each(r, static_cast<int>(*k), r.Int(1), r.Int(2), z)) ++unknown_robot;
+    const Covariance cov = with_cov ? ReadCovarianceCells(r, 12, TangentDim(TypeOf(z))) : Covariance();
+    if (!ids.count(r.Int(1)) || !each(r, static_cast<int>(*k), r.Int(1), r.Int(2), z, cov)) ++unknown_robot;
   }
   if (unassociated)
     warnings.push_back(rel + ": " + std::to_string(unassociated) + " measurement(s) more than " +
@@ -72,10 +81,10 @@ void ReadPrecomputed(const ProcessContext& c, int K, MeasurementSet* set, std::v
   for (const auto& rc : run.robots) ids.insert(rc.id);
   if (!run.relative.empty()) {
     ReadTimedRows(c, run.relative, "target", K, warnings,
-                  [&](const CsvReader& r, int k, int i, int j, const Measurement& z) {
+                  [&](const CsvReader& r, int k, int i, int j, const Measurement& z, const Covariance& cov) {
                     if (!ids.count(j)) return false;
                     if (i == j) throw InputError(r.path(), r.line(), "observer and target are the same robot");
-                    set->inter_robot.push_back({k, i, j, z, r.line()});
+                    set->inter_robot.push_back({k, i, j, z, r.line(), cov});
                     return true;
                   });
   }
@@ -87,12 +96,12 @@ void ReadPrecomputed(const ProcessContext& c, int K, MeasurementSet* set, std::v
   }
   if (!run.landmark_relative.empty()) {
     ReadTimedRows(c, run.landmark_relative, "landmark", K, warnings,
-                  [&](const CsvReader& r, int k, int i, int l, const Measurement& z) {
+                  [&](const CsvReader& r, int k, int i, int l, const Measurement& z, const Covariance& cov) {
                     const auto it = set->landmarks.find(l);
                     if (it == set->landmarks.end()) return false;
                     if (!IsPointType(TypeOf(z)))
                       throw InputError(r.path(), r.line(), "a landmark is a point: position, bearing or distance only");
-                    set->landmark_rows.push_back({k, i, l, it->second, z, r.line()});
+                    set->landmark_rows.push_back({k, i, l, it->second, z, r.line(), cov});
                     return true;
                   });
     std::stable_sort(set->landmark_rows.begin(), set->landmark_rows.end(),
@@ -116,12 +125,25 @@ void ReadTruth(const ProcessContext& c, MeasurementSet* set) {
   set->truth = std::move(truth);
 }
 
+// Rows of which only some carry a covariance (the cameras' poses and a relative.csv without the
+// columns) are written without any: a file has the columns on every row or on none.
+template <class Rows>
+void WarnPartialCovariance(const char* what, const Rows& rows, std::vector<std::string>& warnings) {
+  long with = 0;
+  for (const auto& r : rows) with += r.cov.size() > 0;
+  if (with > 0 && with < static_cast<long>(rows.size()))
+    warnings.push_back(std::to_string(rows.size() - with) + " of " + std::to_string(rows.size()) + " " + what +
+                       " measurements have no covariance: the set is written without covariances for them all");
+}
+
 MeasurementSet BuildSet(const ProcessContext& c, int steps, std::vector<std::string>& warnings) {
   const RunConfig& run = c.run;
   MeasurementSet set;
   ReadStageRows(c, steps - 1, &set);
   ReadPrecomputed(c, steps - 1, &set, warnings);
   ReadTruth(c, &set);
+  WarnPartialCovariance("inter-robot", set.inter_robot, warnings);
+  WarnPartialCovariance("landmark", set.landmark_rows, warnings);
   for (const auto& rc : run.robots) {
     bool seen = false;
     for (const auto& row : set.inter_robot) seen |= row.observer == rc.id || row.target == rc.id;

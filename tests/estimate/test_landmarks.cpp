@@ -26,7 +26,7 @@ TEST(Landmarks, GraphEdgesGoToTheGroundedNodeWithTheKnownPosition) {
   MeasurementSet s;
   s.initial[1] = SE3();
   s.landmarks[4] = Vec3(2, 1, 0);
-  s.landmark_rows.push_back({0, 1, 4, Vec3(2, 1, 0), DistanceMeasurement{2.2}, 0});
+  s.landmark_rows.push_back({0, 1, 4, Vec3(2, 1, 0), DistanceMeasurement{2.2}, 0, {}});
   const MeasurementGraph g = BuildGraph(s, 0);
   ASSERT_EQ(g.edges().size(), 2u);
   const Edge& e = g.edges()[1];
@@ -52,7 +52,7 @@ TEST(Landmarks, ClosedFormOneRobotSameForDrDrpgoAndRpgo) {
     MeasurementSet s;
     s.initial[1] = SE3(T_true.rotation(), T_true.translation() + delta);
     s.landmarks[1] = p;
-    for (int i = 0; i < n; ++i) s.landmark_rows.push_back({0, 1, 1, p, Sight(type, T_true, p), 0});
+    for (int i = 0; i < n; ++i) s.landmark_rows.push_back({0, 1, 1, p, Sight(type, T_true, p), 0, {}});
     const Vec3 want = T_true.translation() + (type == MeasurementType::kBearing ? delta : Vec3(delta / (1 + n)));
     DeadReckoningOptions dro;
     dro.descent.epsilon = 1e-12;
@@ -89,7 +89,7 @@ MeasurementSet NoiseFreeSetWithLandmarks() {
     for (int robot : s.Robots()) {
       const SE3& T = s.truth->at({robot, k});
       const MeasurementType type = kAllMeasurementTypes[2 + (k + robot) % 3];  // position, bearing, distance
-      for (const auto& [id, p] : s.landmarks) s.landmark_rows.push_back({k, robot, id, p, Sight(type, T, p), 0});
+      for (const auto& [id, p] : s.landmarks) s.landmark_rows.push_back({k, robot, id, p, Sight(type, T, p), 0, {}});
     }
   }
   return s;

@@ -23,7 +23,7 @@ MeasurementSet TwoRobots(Measurement z) {
   MeasurementSet s;
   s.initial[1] = SE3();
   s.initial[2] = SE3(SO3(), Vec3(1, 0, 0));
-  s.inter_robot.push_back({0, 1, 2, z, 0});
+  s.inter_robot.push_back({0, 1, 2, z, 0, {}});
   return s;
 }
 
@@ -137,7 +137,7 @@ SE3 IndependentLocalSolve(int i, int k, const MeasurementSet& set, const std::ma
 TEST(Drpgo, EveryLocalSolveMatchesAnIndependentRebuild) {
   for (MeasurementType type : kAllMeasurementTypes) {
     MeasurementSet set = Sim(5, 12, 6);
-    set.inter_robot.push_back({5, 2, 1, DistanceMeasurement{3.0}, 0});  // a second sensor on a pair
+    set.inter_robot.push_back({5, 2, 1, DistanceMeasurement{3.0}, 0, {}});  // a second sensor on a pair
     std::stable_sort(set.inter_robot.begin(), set.inter_robot.end(),
                      [](const auto& a, const auto& b) { return a.k < b.k; });
     if (type != MeasurementType::kPose) set = ProjectMeasurementSet(set, type);
