@@ -59,7 +59,7 @@ void BM_RpgoStep(benchmark::State& state) {
   const MeasurementSet set = Simulate(o, 1);
   const auto steps = set.RowsByStep();
   Rpgo before;
-  before.Reset(set.initial);
+  before.Reset({set.initial, set.initial_cov});
   for (int s = 0; s < k; ++s) before.Step({s, steps[s]});
   long iterations = 0, runs = 0;
   for (auto _ : state) {

@@ -35,7 +35,7 @@ RunResult RunEstimator(Estimator& estimator, const MeasurementSet& set,
   RunResult result;
   const auto steps = set.RowsByStep();
   const int K = static_cast<int>(steps.size()) - 1;
-  estimator.Reset(set.initial);
+  estimator.Reset({set.initial, set.initial_cov});
   result.steps.reserve(steps.size());
   for (int k = 0; k <= K; ++k) {
     StepOutput out = estimator.Step({k, steps[k]});

@@ -46,6 +46,13 @@ struct CommStats {
   long numbers = 0;  // doubles carried (a pose is 6 numbers, etc.)
 };
 
+// The k = 0 priors (initial.csv, Assumption 1): every robot's pose and, where initial.csv gives
+// one, its covariance (of ξ in T_0i·Exp(ξ)); a robot without one is known exactly.
+struct Priors {
+  std::map<int, SE3> T_0i;
+  std::map<int, Mat6> cov;
+};
+
 // Measurements of step k. inter_time is empty at k = 0. rows.landmark holds the landmark
 // sightings of step k when the run uses landmarks (`--landmarks`), else it is empty.
 struct StepInput {
@@ -53,20 +60,27 @@ struct StepInput {
   StepRows rows;
 };
 
-// Robot → its inter-time measurement T_{i(k-1) i(k)} in step `in`, for every key of `robots`
-// (a map keyed by robot id); empty at k = 0. CHECKs that each robot has one at k > 0 and that
-// no row names another robot. The one odometry lookup every estimator uses.
+// Robot → its inter-time row in step `in` (T_{i(k-1) i(k)} and its covariance), for every key of
+// `robots` (a map keyed by robot id); empty at k = 0. CHECKs that each robot has one at k > 0 and
+// that no row names another robot. The one odometry lookup every estimator uses.
 template <typename RobotMap>
-std::map<int, const SE3*> OdometryOf(const StepInput& in, const RobotMap& robots) {
-  std::map<int, const SE3*> odometry;
+std::map<int, const InterTimeRow*> OdometryRowsOf(const StepInput& in, const RobotMap& robots) {
+  std::map<int, const InterTimeRow*> odometry;
   MRLOC_CHECK(in.k > 0 || in.rows.inter_time.empty(), "inter-time rows at k = 0");
   if (in.k == 0) return odometry;
   for (const InterTimeRow& r : in.rows.inter_time) {
     MRLOC_CHECK(robots.count(r.robot), "unknown robot " << r.robot);
-    odometry[r.robot] = &r.T_prev_curr;
+    odometry[r.robot] = &r;
   }
   for (const auto& entry : robots)
     MRLOC_CHECK(odometry.count(entry.first), "no odometry for robot " << entry.first << " at " << in.k);
+  return odometry;
+}
+// The same, the measurements only.
+template <typename RobotMap>
+std::map<int, const SE3*> OdometryOf(const StepInput& in, const RobotMap& robots) {
+  std::map<int, const SE3*> odometry;
+  for (const auto& [robot, row] : OdometryRowsOf(in, robots)) odometry[robot] = &row->T_prev_curr;
   return odometry;
 }
 
@@ -101,7 +115,7 @@ class Estimator {
   virtual EstimatorTraits Traits() const = 0;
   bool UsesLandmarks() const { return Traits().uses_landmarks; }
   // Starts a run from the k = 0 priors (initial.csv, Assumption 1).
-  virtual void Reset(const std::map<int, SE3>& initial) = 0;
+  virtual void Reset(const Priors& priors) = 0;
   // Consumes step k (called for k = 0, 1, ... in order, after Reset).
   virtual StepOutput Step(const StepInput& in) = 0;
   // A smoother's final trajectory after the last step; nullopt for causal-only estimators.

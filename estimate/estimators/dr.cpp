@@ -10,15 +10,21 @@ DeadReckoning::DeadReckoning(DeadReckoningOptions options) : options_(options) {
   options_.Validate();
 }
 
-void DeadReckoning::Reset(const std::map<int, SE3>& initial) {
-  T_0i_ = initial;
+void DeadReckoning::Reset(const Priors& priors) {
+  T_0i_ = priors.T_0i;
+  cov_.clear();
+  for (const auto& [robot, T] : T_0i_) cov_[robot].P = PriorCovariance::Initial(priors, robot, options_);
   next_k_ = 0;
 }
 
 StepOutput DeadReckoning::Step(const StepInput& in) {
   MRLOC_CHECK(in.k == next_k_, "step " << in.k << " out of order, expected " << next_k_);
   ++next_k_;
-  for (const auto& [robot, z] : OdometryOf(in, T_0i_)) T_0i_.at(robot) = T_0i_.at(robot) * *z;
+  if (options_.Weighted() && !in.rows.landmark.empty()) RequireCovariances(in, "dr");
+  for (const auto& [robot, row] : OdometryRowsOf(in, T_0i_)) {
+    T_0i_.at(robot) = T_0i_.at(robot) * row->T_prev_curr;
+    if (options_.Weighted() && row->cov.size() > 0) cov_.at(robot).Propagate(*row, options_);
+  }
   StepOutput out;
   // Landmark sightings: each robot's own graph {0, i} (local_graph.h without neighbours).
   std::vector<LandmarkRow> kept;
@@ -28,7 +34,7 @@ StepOutput DeadReckoning::Step(const StepInput& in) {
   for (const LandmarkRow& r : kept) seen[r.observer].push_back(r);
   for (const auto& [robot, rows] : seen) {
     SE3& T = T_0i_.at(robot);
-    out.solves.push_back(SolveLocalGraph({robot, T, {}, {}, rows}, options_.descent, &T));
+    out.solves.push_back(SolveLocalGraph({robot, T, {}, {}, rows, cov_.at(robot).P, {}}, options_, &T));
   }
   out.T_0i = T_0i_;
   return out;

@@ -28,12 +28,13 @@ class DeadReckoning final : public RegisteredEstimator<DeadReckoning> {
   using Options = DeadReckoningOptions;
 
   explicit DeadReckoning(DeadReckoningOptions options = {});
-  void Reset(const std::map<int, SE3>& initial) override;
+  void Reset(const Priors& priors) override;
   StepOutput Step(const StepInput& in) override;
 
  private:
   DeadReckoningOptions options_;
   std::map<int, SE3> T_0i_;
+  std::map<int, PriorCovariance> cov_;  // covariance weighting of the landmark solves
   int next_k_ = 0;
 };
 

@@ -10,16 +10,24 @@ namespace mrloc {
 
 long NumbersIn(const DrpgoMessage& m) {
   long n = 6;  // the pose estimate: 3 for position, 3 for orientation
-  for (const InterRobotRow& r : m.measurements) n += NumbersIn(r.z);
+  if (m.P_from) n += 21;
+  for (const InterRobotRow& r : m.measurements) {
+    n += NumbersIn(r.z);
+    if (m.P_from) n += TriangleCells(static_cast<int>(r.cov.rows()));
+  }
   return n;
 }
 
-void DrpgoAgent::Predict(int k, const SE3* T_prev_curr) {
+void DrpgoAgent::Predict(int k, const InterTimeRow* odometry) {
   MRLOC_CHECK(k == k_ + 1, "agent " << robot_ << ": step " << k << " after " << k_);
-  MRLOC_CHECK((k == 0) == (T_prev_curr == nullptr), "inter-time measurement iff k > 0");
+  MRLOC_CHECK((k == 0) == (odometry == nullptr), "inter-time measurement iff k > 0");
   k_ = k;
-  if (T_prev_curr) T_0i_ = T_0i_ * *T_prev_curr;
+  if (odometry) {
+    T_0i_ = T_0i_ * odometry->T_prev_curr;
+    cov_.Propagate(*odometry, options_);
+  }
   neighbour_prior_.clear();
+  neighbour_cov_.clear();
   local_edges_.clear();
   landmarks_.clear();
   sent_to_.clear();
@@ -41,6 +49,7 @@ void DrpgoAgent::SendMeasurements(std::span<const InterRobotRow> own,
     m.to = r.target;
     m.k = k_;
     m.T_0_from = T_0i_;
+    if (options_.Weighted()) m.P_from = cov_.P;
     m.measurements.push_back(r);
     local_edges_.push_back(r);
   }
@@ -53,6 +62,7 @@ void DrpgoAgent::SendMeasurements(std::span<const InterRobotRow> own,
 void DrpgoAgent::Absorb(const DrpgoMessage& m) {
   MRLOC_CHECK(m.to == robot_ && m.k == k_, "misrouted message");
   neighbour_prior_[m.from] = m.T_0_from;
+  if (m.P_from) neighbour_cov_[m.from] = *m.P_from;
   for (const InterRobotRow& r : m.measurements) {
     MRLOC_CHECK(r.observer == m.from && r.target == robot_, "message carries another pair's row");
     local_edges_.push_back(r);
@@ -64,7 +74,7 @@ void DrpgoAgent::ReceiveAndReply(SimulatedChannel<DrpgoMessage>* ch) {
     Absorb(m);
     if (std::find(sent_to_.begin(), sent_to_.end(), m.from) == sent_to_.end()) {
       sent_to_.push_back(m.from);
-      ch->Send(DrpgoMessage{robot_, m.from, k_, T_0i_, {}});
+      ch->Send(DrpgoMessage{robot_, m.from, k_, T_0i_, {}, options_.Weighted() ? std::optional<Mat6>(cov_.P) : std::nullopt});
     }
   }
 }
@@ -83,17 +93,18 @@ std::vector<int> DrpgoAgent::Neighbours() const {
   return n;
 }
 
-std::optional<SolveSummary> DrpgoAgent::Solve(const GradientDescentOptions& options) {
-  const LocalGraph g{robot_, T_0i_, neighbour_prior_, local_edges_, landmarks_};
+std::optional<SolveSummary> DrpgoAgent::Solve() {
+  const LocalGraph g{robot_, T_0i_, neighbour_prior_, local_edges_, landmarks_, cov_.P, neighbour_cov_};
   if (!HasMeasurements(g)) return std::nullopt;
-  return SolveLocalGraph(g, options, &T_0i_);
+  return SolveLocalGraph(g, options_, &T_0i_);
 }
 
 Drpgo::Drpgo(DrpgoOptions options) : options_(options) { options_.Validate(); }
 
-void Drpgo::Reset(const std::map<int, SE3>& initial) {
+void Drpgo::Reset(const Priors& priors) {
   agents_.clear();
-  for (const auto& [robot, T] : initial) agents_.emplace(robot, DrpgoAgent(robot, T));
+  for (const auto& [robot, T] : priors.T_0i)
+    agents_.emplace(robot, DrpgoAgent(robot, T, options_, PriorCovariance::Initial(priors, robot, options_)));
   channel_ = {};
   next_k_ = 0;
 }
@@ -101,8 +112,9 @@ void Drpgo::Reset(const std::map<int, SE3>& initial) {
 StepOutput Drpgo::Step(const StepInput& in) {
   MRLOC_CHECK(in.k == next_k_, "step " << in.k << " out of order");
   ++next_k_;
+  if (options_.Weighted()) RequireCovariances(in, "drpgo");
   // 1. Priors T̂_0j(k).
-  const auto odometry = OdometryOf(in, agents_);
+  const auto odometry = OdometryRowsOf(in, agents_);
   for (auto& [robot, agent] : agents_) agent.Predict(in.k, in.k > 0 ? odometry.at(robot) : nullptr);
   // 2. Exchange: own measurements, then replies.
   std::map<int, std::vector<InterRobotRow>> own;
@@ -117,7 +129,7 @@ StepOutput Drpgo::Step(const StepInput& in) {
   MRLOC_CHECK(channel_.Empty(), "undelivered messages");
   // 3–4. Local solves (synchronous: every prior was formed before any solve).
   for (auto& [robot, agent] : agents_) {
-    if (auto s = agent.Solve(options_.descent)) out.solves.push_back(*s);
+    if (auto s = agent.Solve()) out.solves.push_back(*s);
     out.T_0i[robot] = agent.estimate();
   }
   out.sent = channel_.TakeStats();

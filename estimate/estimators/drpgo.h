@@ -17,7 +17,8 @@
 //
 // Messages carry 6 numbers for the pose estimate and, per measurement, pose 6, orientation 3,
 // position 3, bearing 2, distance 1 (Sec. 4.1: at most 15 numbers per neighbour per step when a
-// pair has at most one measurement of each type).
+// pair has at most one measurement of each type). With `weighting: covariance` they also carry
+// the prior's covariance (21) and each measurement's upper triangle (21, 6, 6, 3, 1).
 #pragma once
 
 #include <optional>
@@ -35,27 +36,32 @@ struct DrpgoOptions : LocalGraphOptions {
 };
 
 // What robot `from` sends robot `to` at step k: its estimate T̂_0from(k), and the inter-robot
-// measurements it made of `to` at k (observer == from, target == to).
+// measurements it made of `to` at k (observer == from, target == to). With covariance weighting
+// also the prior's covariance (21 numbers) and each measurement's (its upper triangle).
 struct DrpgoMessage {
   int from = 0;
   int to = 0;
   int k = 0;
   SE3 T_0_from;
   std::vector<InterRobotRow> measurements;
+  std::optional<Mat6> P_from;  // covariance weighting only
 };
 long NumbersIn(const DrpgoMessage& m);
 
 // One robot's D-RPGO state and its local computation.
 class DrpgoAgent {
  public:
-  DrpgoAgent(int robot, const SE3& T_0i_initial) : robot_(robot), T_0i_(T_0i_initial) {}
+  // `P_initial`: the initial pose's covariance, used with covariance weighting.
+  DrpgoAgent(int robot, const SE3& T_0i_initial, const LocalGraphOptions& options, const Mat6& P_initial)
+      : robot_(robot), T_0i_(T_0i_initial), options_(options), cov_{P_initial} {}
 
   int robot() const { return robot_; }
   // The retained estimate (after Solve()) or the prior T̂_0i(k) (after Predict()).
   const SE3& estimate() const { return T_0i_; }
 
-  // Step 1: T̂_0i(k) = retained ⊗ T̂_{i(k-1) i(k)}; pass nullptr at k = 0.
-  void Predict(int k, const SE3* T_prev_curr);
+  // Step 1: T̂_0i(k) = retained ⊗ T̂_{i(k-1) i(k)} and, weighted, its covariance propagated;
+  // pass nullptr at k = 0.
+  void Predict(int k, const InterTimeRow* odometry);
   // Step 1b: own landmark sightings at k (no messages: the map is known to every robot), gated
   // against T̂_0i(k) by `gate` (graph/gate.h). Returns the number left out.
   long SeeLandmarks(std::span<const LandmarkRow> own, double gate);
@@ -67,7 +73,7 @@ class DrpgoAgent {
   void ReceiveReplies(SimulatedChannel<DrpgoMessage>* ch);
   // Step 3–4: Algorithm 1 on G_i(k); keeps own pose. nullopt if i has no neighbours and
   // sees no landmark.
-  std::optional<SolveSummary> Solve(const GradientDescentOptions& options);
+  std::optional<SolveSummary> Solve();
 
   // The neighbours N_i(k) known after step 2.
   std::vector<int> Neighbours() const;
@@ -78,7 +84,10 @@ class DrpgoAgent {
   int robot_;
   int k_ = -1;
   SE3 T_0i_;
+  LocalGraphOptions options_;
+  PriorCovariance cov_;                      // of the dead-reckoned prior (local_graph.h)
   std::map<int, SE3> neighbour_prior_;       // j → T̂_0j(k)
+  std::map<int, Mat6> neighbour_cov_;        // j → its covariance (weighted)
   std::vector<InterRobotRow> local_edges_;   // inter-robot rows at k involving i
   std::vector<LandmarkRow> landmarks_;       // i's landmark sightings at k
   std::vector<int> sent_to_;
@@ -94,7 +103,7 @@ class Drpgo final : public RegisteredEstimator<Drpgo> {
   using Options = DrpgoOptions;
 
   explicit Drpgo(DrpgoOptions options = {});
-  void Reset(const std::map<int, SE3>& initial) override;
+  void Reset(const Priors& priors) override;
   StepOutput Step(const StepInput& in) override;
 
  private:

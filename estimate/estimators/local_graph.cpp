@@ -1,6 +1,7 @@
 #include "estimate/estimators/local_graph.h"
 
 #include "estimate/common/check.h"
+#include "estimate/common/error.h"
 #include "estimate/graph/gate.h"
 #include "estimate/graph/graph.h"
 
@@ -9,35 +10,73 @@ namespace mrloc {
 void LocalGraphOptions::Validate(const char* who) const {
   descent.Validate();
   ValidateLandmarkGate(landmark_gate, who);
+  if (!(known_prior_sigma > 0)) throw UsageError(std::string(who) + ": known_prior_sigma must be > 0");
+}
+
+Mat6 PriorCovariance::Initial(const Priors& priors, int robot, const LocalGraphOptions& o) {
+  const auto it = priors.cov.find(robot);
+  return it != priors.cov.end() ? it->second : Mat6(Mat6::Identity() * (o.known_prior_sigma * o.known_prior_sigma));
+}
+
+void PriorCovariance::Propagate(const InterTimeRow& odometry, const LocalGraphOptions& o) {
+  if (!o.Weighted()) return;
+  if (odometry.cov.size() == 0)
+    throw InputError("weighting: covariance needs the inter-time rows' covariances, but robot " +
+                     std::to_string(odometry.robot) + "'s row at step " + std::to_string(odometry.k) +
+                     " has none (docs/formats.md §2.1)");
+  P = ComposeCovariance(P, odometry.T_prev_curr, odometry.cov);
+}
+
+void RequireCovariances(const StepInput& in, const char* who) {
+  auto fail = [&](const char* what, long line) {
+    throw InputError(std::string(who) + ": weighting: covariance needs a covariance on every measurement, but " +
+                     what + " row of step " + std::to_string(in.k) + (line ? " (line " + std::to_string(line) + ")" : "") +
+                     " has none (docs/formats.md §2.1)");
+  };
+  for (const InterTimeRow& r : in.rows.inter_time)
+    if (r.cov.size() == 0) fail("an inter-time", r.source_line);
+  for (const InterRobotRow& r : in.rows.inter_robot)
+    if (r.cov.size() == 0) fail("an inter-robot", r.source_line);
+  for (const LandmarkRow& r : in.rows.landmark)
+    if (r.cov.size() == 0) fail("a landmark", r.source_line);
 }
 
 bool HasMeasurements(const LocalGraph& g) {
   return !g.neighbour_prior.empty() || !g.edges.empty() || !g.landmarks.empty();
 }
 
-SolveSummary SolveLocalGraph(const LocalGraph& g, const GradientDescentOptions& options, SE3* T_0i) {
+SolveSummary SolveLocalGraph(const LocalGraph& g, const LocalGraphOptions& options, SE3* T_0i) {
   // Nodes: the grounded node, robot i, then the neighbours in id order (one step: k = 0 for all).
   MeasurementGraph graph;
   graph.AddNode(kGroundedNode);
   graph.AddNode({g.robot, 0});
   std::vector<SE3> x{g.T_0i_prior};
-  graph.AddEdge({kGroundedNode, {g.robot, 0}, PoseMeasurement{g.T_0i_prior}, EdgeKind::kPrior});
+  const bool weighted = options.Weighted();
+  auto prior_cov = [&](const Mat6& P) { return weighted ? Covariance(P) : Covariance(); };
+  graph.AddEdge({kGroundedNode, {g.robot, 0}, PoseMeasurement{g.T_0i_prior}, EdgeKind::kPrior, 0, Vec3::Zero(),
+                 prior_cov(g.prior_cov)});
   for (const auto& [j, T_0j] : g.neighbour_prior) {
     MRLOC_CHECK(j != g.robot, "robot " << j << " is its own neighbour");
+    MRLOC_CHECK(!weighted || g.neighbour_cov.count(j), "no covariance of robot " << j << "'s prior");
     graph.AddNode({j, 0});
-    graph.AddEdge({kGroundedNode, {j, 0}, PoseMeasurement{T_0j}, EdgeKind::kPrior});
+    graph.AddEdge({kGroundedNode, {j, 0}, PoseMeasurement{T_0j}, EdgeKind::kPrior, 0, Vec3::Zero(),
+                   weighted ? prior_cov(g.neighbour_cov.at(j)) : Covariance()});
     x.push_back(T_0j);
   }
   for (const InterRobotRow& r : g.edges) {
     MRLOC_CHECK(graph.HasNode({r.observer, 0}) && graph.HasNode({r.target, 0}), "edge outside the local graph");
-    graph.AddEdge({{r.observer, 0}, {r.target, 0}, r.z, EdgeKind::kInterRobot});
+    graph.AddEdge({{r.observer, 0}, {r.target, 0}, r.z, EdgeKind::kInterRobot, 0, Vec3::Zero(), r.cov});
   }
   for (const LandmarkRow& r : g.landmarks) {
     MRLOC_CHECK(r.observer == g.robot, "robot " << g.robot << " given robot " << r.observer << "'s sighting");
-    graph.AddEdge({{g.robot, 0}, kGroundedNode, r.z, EdgeKind::kLandmark, r.landmark, r.p_0l});
+    graph.AddEdge({{g.robot, 0}, kGroundedNode, r.z, EdgeKind::kLandmark, r.landmark, r.p_0l, r.cov});
   }
-  const GraphCost cost = BuildCost(graph);
-  SolveSummary s = MinimizeGradientDescent(cost.cost, &x, options);
+  const GraphCost cost = BuildCost(graph, options.Cost());
+  const bool lm = options.local_solver == LocalSolver::kLevenbergMarquardt ||
+                  (options.local_solver == LocalSolver::kAuto && weighted);
+  LevenbergMarquardtOptions lmo;
+  lmo.epsilon = options.descent.epsilon;
+  SolveSummary s = lm ? MinimizeLevenbergMarquardt(cost.cost, &x, lmo) : MinimizeGradientDescent(cost.cost, &x, options.descent);
   s.robot = g.robot;
   *T_0i = x[0];
   return s;

@@ -9,9 +9,20 @@
 #include <span>
 
 #include "estimate/estimator.h"
+#include "estimate/graph/graph.h"
 #include "estimate/solvers/gradient_descent.h"
+#include "estimate/solvers/levenberg_marquardt.h"
 
 namespace mrloc {
+
+// The solver of each G_i(k).
+enum class LocalSolver {
+  kAuto,                // gradient descent with unit weights (Algorithm 1), LM with covariance weighting
+  kGradientDescent,     // Algorithm 1
+  kLevenbergMarquardt,  // levenberg_marquardt.h, with descent.epsilon
+};
+inline constexpr std::string_view kLocalSolverNames[] = {"auto", "gradient_descent", "levenberg_marquardt"};
+inline std::span<const std::string_view> EnumNames(LocalSolver) { return kLocalSolverNames; }
 
 // The options of a solve of G_i(k), shared by drpgo and dr (with landmarks).
 struct LocalGraphOptions {
@@ -21,13 +32,41 @@ struct LocalGraphOptions {
   // rad; > 0: leave out landmark sightings whose direction is further than this from the one
   // predicted by the robot's prior (graph/gate.h); 0: use every sighting, as the paper does
   double landmark_gate = 0;
+  // unit: the paper's cost; covariance: every residual whitened by its measurement's covariance,
+  // the priors by their dead-reckoned covariance (graph.h CostOptions, formats.md §2.1)
+  Weighting weighting = Weighting::kUnit;
+  // paper: eq. (4); angle: the tangent-plane angle (unit weighting only, as for rpgo)
+  BearingResidual bearing_residual = BearingResidual::kPaper;
+  // m and rad per axis: covariance weighting's initial-pose covariance where initial.csv has none
+  double known_prior_sigma = CostOptions{}.known_prior_sigma;
+  // auto: Algorithm 1 with unit weights, as the paper; Levenberg–Marquardt with covariance
+  // weighting, whose information spans many orders of magnitude (a known prior against a 0.2 m
+  // range), which slows gradient descent by that condition number
+  LocalSolver local_solver = LocalSolver::kAuto;
 
   // Throws UsageError naming the first bad field; `who` names the estimator.
   void Validate(const char* who) const;
   void VisitFields(FieldVisitor& v) {
     descent.VisitFields(v);
     v("landmark_gate", landmark_gate);
+    v("weighting", weighting);
+    v("bearing_residual", bearing_residual);
+    v("known_prior_sigma", known_prior_sigma);
+    v("local_solver", local_solver);
   }
+  CostOptions Cost() const { return {weighting, bearing_residual, known_prior_sigma}; }
+  bool Weighted() const { return weighting == Weighting::kCovariance; }
+};
+
+// A robot's dead-reckoned pose and its covariance (of ξ in T_0i·Exp(ξ)), for covariance
+// weighting: propagated by every inter-time row (ComposeCovariance, noise.h) and never reduced by
+// a solve, so that the priors neighbours exchange do not count a measurement twice.
+struct PriorCovariance {
+  Mat6 P = Mat6::Zero();
+  // From initial.csv's covariance or known_prior_sigma²·I.
+  static Mat6 Initial(const Priors& priors, int robot, const LocalGraphOptions& o);
+  // P ← Ad(U⁻¹) P Ad(U⁻¹)ᵀ + Q for odometry row (U, Q); InputError if weighted and Q is missing.
+  void Propagate(const InterTimeRow& odometry, const LocalGraphOptions& o);
 };
 
 struct LocalGraph {
@@ -36,12 +75,19 @@ struct LocalGraph {
   std::map<int, SE3> neighbour_prior;      // j → T̂_0j(k), j ≠ i
   std::span<const InterRobotRow> edges;    // between i and its neighbours, either direction
   std::span<const LandmarkRow> landmarks;  // i's own landmark sightings at k
+  Mat6 prior_cov = Mat6::Zero();           // covariance weighting: of T̂_0i(k)
+  std::map<int, Mat6> neighbour_cov;       // covariance weighting: j → of T̂_0j(k)
 };
+
+// With covariance weighting: an InputError naming the first row of step `in` without a
+// covariance; `who` names the estimator.
+void RequireCovariances(const StepInput& in, const char* who);
 
 // Whether the graph has anything beyond i's prior (else the solution is the prior).
 bool HasMeasurements(const LocalGraph& g);
 
-// Algorithm 1 on G_i(k) from the priors; writes robot i's solution into *T_0i.
-SolveSummary SolveLocalGraph(const LocalGraph& g, const GradientDescentOptions& options, SE3* T_0i);
+// Algorithm 1 on G_i(k) from the priors, weighted as `options` say; writes robot i's solution
+// into *T_0i.
+SolveSummary SolveLocalGraph(const LocalGraph& g, const LocalGraphOptions& options, SE3* T_0i);
 
 }  // namespace mrloc

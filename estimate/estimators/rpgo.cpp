@@ -11,6 +11,7 @@ void RpgoOptions::Validate() const {
   Gd().Validate();
   Lm().Validate();
   ValidateLandmarkGate(landmark_gate, "rpgo");
+  if (!(known_prior_sigma > 0)) throw UsageError("rpgo: known_prior_sigma must be > 0");
 }
 
 GradientDescentOptions RpgoOptions::Gd() const {
@@ -35,7 +36,7 @@ LevenbergMarquardtOptions RpgoOptions::Lm() const {
 SolveSummary SolveGraph(const MeasurementGraph& graph, std::vector<SE3>* values,
                         const RpgoOptions& options) {
   MRLOC_CHECK(values->size() == graph.nodes().size(), "values not aligned with the graph");
-  const GraphCost g = BuildCost(graph);
+  const GraphCost g = BuildCost(graph, options.Cost());
   std::vector<SE3> x(g.cost.num_nodes());
   for (std::size_t u = 0; u < g.variable.size(); ++u)
     if (g.variable[u] != kGroundedIndex) x[g.variable[u]] = (*values)[u];
@@ -49,8 +50,9 @@ SolveSummary SolveGraph(const MeasurementGraph& graph, std::vector<SE3>* values,
 
 Rpgo::Rpgo(RpgoOptions options) : options_(std::move(options)) { options_.Validate(); }
 
-void Rpgo::Reset(const std::map<int, SE3>& initial) {
-  initial_ = initial;
+void Rpgo::Reset(const Priors& priors) {
+  initial_ = priors.T_0i;
+  initial_cov_ = priors.cov;
   graph_ = MeasurementGraph();
   values_.clear();
 }
@@ -70,7 +72,7 @@ StepOutput Rpgo::Step(const StepInput& in) {
   StepRows rows = in.rows;
   rows.landmark = kept;
   const std::size_t old_nodes = graph_.nodes().size();
-  GrowGraph(initial_, rows, &graph_);
+  GrowGraph(initial_, rows, &graph_, initial_cov_);
   values_.resize(graph_.nodes().size());
   for (std::size_t u = old_nodes; u < graph_.nodes().size(); ++u) {
     const PoseId id = graph_.nodes()[u];

@@ -38,6 +38,15 @@ struct RpgoOptions {
   // rad; > 0: leave out landmark sightings whose direction is further than this from the one
   // predicted by the robot's warm start (graph/gate.h); 0: use every sighting, as the paper does
   double landmark_gate = 0;
+  // unit: ½‖r‖², the paper's cost; covariance: each residual whitened by its measurement's
+  // covariance (graph.h CostOptions; every measurement then needs one, formats.md §2.1)
+  Weighting weighting = Weighting::kUnit;
+  // paper: eq. (4), grows with the distance; angle: the tangent-plane angle (unit weighting only:
+  // covariance weighting always whitens a bearing in its tangent plane)
+  BearingResidual bearing_residual = BearingResidual::kPaper;
+  // m and rad per axis: covariance weighting's prior on a robot whose initial pose has no
+  // covariance (known, Assumption 1)
+  double known_prior_sigma = CostOptions{}.known_prior_sigma;
 
   void Validate() const;
   void VisitFields(FieldVisitor& v) {
@@ -50,7 +59,11 @@ struct RpgoOptions {
     v("max_backtracks", max_backtracks);
     v("initial_lambda", initial_lambda);
     v("landmark_gate", landmark_gate);
+    v("weighting", weighting);
+    v("bearing_residual", bearing_residual);
+    v("known_prior_sigma", known_prior_sigma);
   }
+  CostOptions Cost() const { return {weighting, bearing_residual, known_prior_sigma}; }
   GradientDescentOptions Gd() const;
   LevenbergMarquardtOptions Lm() const;
 };
@@ -65,7 +78,7 @@ class Rpgo final : public RegisteredEstimator<Rpgo> {
   using Options = RpgoOptions;
 
   explicit Rpgo(RpgoOptions options = {});
-  void Reset(const std::map<int, SE3>& initial) override;
+  void Reset(const Priors& priors) override;
   StepOutput Step(const StepInput& in) override;
   // The graph and values after the last step (for tests and tools).
   const MeasurementGraph& graph() const { return graph_; }
@@ -74,6 +87,7 @@ class Rpgo final : public RegisteredEstimator<Rpgo> {
  private:
   RpgoOptions options_;
   std::map<int, SE3> initial_;
+  std::map<int, Mat6> initial_cov_;
   MeasurementGraph graph_;
   std::vector<SE3> values_;  // aligned with graph_.nodes(); the grounded node stays Identity
 };

@@ -40,6 +40,43 @@ Vec3 Direction(const Vec3& delta, double norm) {
   return norm > 0 ? Vec3(delta / norm) : Vec3::Zero();
 }
 
+// The angle bearing residual B(τ̂)ᵀu, u = y/‖y‖, y = R_uᵀ(t_v − t_u), with
+// du/dy = (I − uuᵀ)/‖y‖ applied to y's Jacobians. At y = 0, u = 0 and the Jacobians are zero.
+void AngleBearingResidual(const Vec3& tau_hat, const SE3& x_u, const SE3& x_v, bool jac, EdgeResidual* out) {
+  out->dim = 2;
+  const Vec3 y = RelativePosition(x_u, x_v, 0, jac, out);
+  const double n = y.norm();
+  const Eigen::Matrix<double, 3, 2> B = BearingBasis(tau_hat);
+  const Vec3 u = Direction(y, n);
+  out->r.head<2>() = B.transpose() * u;
+  if (!jac) return;
+  const Eigen::Matrix<double, 2, 3> D =
+      n > 0 ? Eigen::Matrix<double, 2, 3>(B.transpose() * (Mat3::Identity() - u * u.transpose()) / n)
+            : Eigen::Matrix<double, 2, 3>::Zero();
+  const Mat66 Ju = out->J_u, Jv = out->J_v;
+  out->J_u.setZero();
+  out->J_v.setZero();
+  out->J_u.topRows<2>() = D * Ju.topRows<3>();
+  out->J_v.topRows<2>() = D * Jv.topRows<3>();
+}
+
+// r ← W r, J ← W J.
+void Whiten(const Covariance& W, bool jac, EdgeResidual* out) {
+  MRLOC_CHECK(W.cols() == out->dim && W.rows() <= 6, "whitening " << W.rows() << "x" << W.cols() << " for a residual of " << out->dim);
+  const int d = out->dim, m = static_cast<int>(W.rows());
+  const Eigen::VectorXd r = W * out->r.head(d);
+  out->r.setZero();
+  out->r.head(m) = r;
+  if (jac) {
+    const Eigen::MatrixXd Ju = W * out->J_u.topRows(d), Jv = W * out->J_v.topRows(d);
+    out->J_u.setZero();
+    out->J_v.setZero();
+    out->J_u.topRows(m) = Ju;
+    out->J_v.topRows(m) = Jv;
+  }
+  out->dim = m;
+}
+
 }  // namespace
 
 int ResidualDim(MeasurementType type) {
@@ -74,6 +111,7 @@ void EvaluateEdge(const CostEdge& e, const SE3& x_u_in, const SE3& x_v_in, bool 
         } else if constexpr (std::is_same_v<Z, PositionMeasurement>) {
           out->r.head<3>() = RelativePosition(x_u, x_v, 0, jac, out) - z.t_ij;
         } else if constexpr (std::is_same_v<Z, BearingMeasurement>) {
+          if (e.bearing == BearingResidual::kAngle) return AngleBearingResidual(z.tau_ij, x_u, x_v, jac, out);
           const Vec3 delta = x_v.translation() - x_u.translation();
           const double n = delta.norm();
           out->r.head<3>() = RelativePosition(x_u, x_v, 0, jac, out) - z.tau_ij * n;
@@ -97,9 +135,15 @@ void EvaluateEdge(const CostEdge& e, const SE3& x_u_in, const SE3& x_v_in, bool 
       e.z);
   if (e.u == kGroundedIndex && jac) out->J_u.setZero();
   if (e.v == kGroundedIndex && jac) out->J_v.setZero();
+  if (e.whiten.size() > 0) Whiten(e.whiten, jac, out);
 }
 
 double EdgeCost(const CostEdge& e, const SE3& x_u_in, const SE3& x_v_in) {
+  if (e.whiten.size() > 0 || e.bearing == BearingResidual::kAngle) {
+    EdgeResidual res;
+    EvaluateEdge(e, x_u_in, x_v_in, false, &res);
+    return 0.5 * res.r.head(res.dim).squaredNorm();
+  }
   const SE3& x_u = e.u == kGroundedIndex ? e.fixed : x_u_in;
   const SE3& x_v = e.v == kGroundedIndex ? e.fixed : x_v_in;
   auto rot2 = [&](const SO3& R_hat) {
@@ -152,15 +196,17 @@ double ResidualScale(const CostEdge& e, const SE3& x_u, const SE3& x_v) {
         else return 1.0;
       },
       e.z);
-  return 1 + x_u.translation().norm() + x_v.translation().norm() + z;
+  // Whitening scales every entry by at most W's largest row sum.
+  const double w = e.whiten.size() > 0 ? e.whiten.cwiseAbs().rowwise().sum().maxCoeff() : 1.0;
+  return w * (1 + x_u.translation().norm() + x_v.translation().norm() + z);
 }
 
 double PoseGraphCost::CostAndGradient(std::span<const SE3> x, std::vector<Vec6>* grad,
-                                      double* rounding) const {
+                                      double* rounding, double* grad_rounding) const {
   MRLOC_CHECK(static_cast<int>(x.size()) == num_nodes_, "values size");
   grad->assign(num_nodes_, Vec6::Zero());
   double f = 0;
-  double noise = 0;
+  double noise = 0, grad_noise = 0;
   EdgeResidual res;
   for (const CostEdge& e : edges_) {
     const SE3& x_u = ValueU(e, x);
@@ -169,10 +215,13 @@ double PoseGraphCost::CostAndGradient(std::span<const SE3> x, std::vector<Vec6>*
     const auto r = res.r.head(res.dim);
     f += 0.5 * r.squaredNorm();
     if (rounding) noise += r.norm() * ResidualScale(e, x_u, x_v);
+    if (grad_rounding)
+      grad_noise += (res.J_u.topRows(res.dim).norm() + res.J_v.topRows(res.dim).norm()) * ResidualScale(e, x_u, x_v);
     if (e.v != kGroundedIndex) (*grad)[e.v] += res.J_v.topRows(res.dim).transpose() * r;
     if (e.u != kGroundedIndex) (*grad)[e.u] += res.J_u.topRows(res.dim).transpose() * r;
   }
   if (rounding) *rounding = 16 * std::numeric_limits<double>::epsilon() * (noise + f);
+  if (grad_rounding) *grad_rounding = std::numeric_limits<double>::epsilon() * grad_noise;
   return f;
 }
 

@@ -27,8 +27,25 @@
 #include <vector>
 
 #include "estimate/graph/measurement.h"
+#include "estimate/graph/noise.h"
 
 namespace mrloc {
+
+// How a bearing edge's residual is formed.
+enum class BearingResidual {
+  kPaper,  // eq. (4): R_uᵀ(t_v − t_u) − τ̂‖t_v − t_u‖ (3 entries; grows with the distance)
+  kAngle,  // B(τ̂)ᵀu, u = R_uᵀ(t_v − t_u)/‖t_v − t_u‖ (2 entries; the tangent-plane angle, noise.h)
+};
+inline constexpr std::string_view kBearingResidualNames[] = {"paper", "angle"};
+inline std::span<const std::string_view> EnumNames(BearingResidual) { return kBearingResidualNames; }
+
+// How residuals are weighted (docs/estimators.md, weighted estimation).
+enum class Weighting {
+  kUnit,        // ½‖r‖², the papers' cost
+  kCovariance,  // ½ rᵀ Cov(r)⁻¹ r, from each measurement's covariance (formats.md §2.1)
+};
+inline constexpr std::string_view kWeightingNames[] = {"unit", "covariance"};
+inline std::span<const std::string_view> EnumNames(Weighting) { return kWeightingNames; }
 
 // Index of a known (fixed) frame in a CostEdge: the grounded node or a landmark.
 inline constexpr int kGroundedIndex = -1;
@@ -41,6 +58,9 @@ struct CostEdge {
   int v = 0;
   Measurement z;
   SE3 fixed = SE3::Identity();  // maps points in the fixed frame into frame 0
+  BearingResidual bearing = BearingResidual::kPaper;  // bearing edges only
+  // W, so that the residual is W·r and c_e = ½‖W r‖² = ½ rᵀ Cov(r)⁻¹ r; empty: unit weights.
+  Covariance whiten{};
 };
 
 // The value of end u (or v) of e: e.fixed for a fixed end, else x[index].
@@ -53,7 +73,8 @@ inline const SE3& ValueV(const CostEdge& e, std::span<const SE3> x) {
 
 using Mat66 = Eigen::Matrix<double, 6, 6>;
 
-// r_e (first `dim` entries) and, optionally, its Jacobians wrt [δ_t; δ_R] of u and of v.
+// r_e (first `dim` entries: W·r when the edge is whitened) and, optionally, its Jacobians wrt
+// [δ_t; δ_R] of u and of v.
 struct EdgeResidual {
   int dim = 0;
   Vec6 r = Vec6::Zero();
@@ -65,11 +86,12 @@ struct EdgeResidual {
 void EvaluateEdge(const CostEdge& e, const SE3& x_u, const SE3& x_v, bool jacobians,
                   EdgeResidual* out);
 
-// c_e = ½‖r_e‖² without the residual vector: the rotation part as ½θ² with θ from
-// SO3::Angle, which needs no Log. Equal to ½‖r_e‖² up to rounding.
+// c_e = ½‖r_e‖²; for an unweighted edge with the paper's residual without the residual vector:
+// the rotation part as ½θ² with θ from SO3::Angle, which needs no Log. Equal to ½‖r_e‖² up to
+// rounding.
 double EdgeCost(const CostEdge& e, const SE3& x_u, const SE3& x_v);
 
-// Residual dimension of a measurement type: 6, 3, 3, 3, 1.
+// Residual dimension of a measurement type: 6, 3, 3, 3, 1 (an angle bearing residual has 2).
 int ResidualDim(MeasurementType type);
 
 // Retraction of eq. (6): (R·Exp(δ_R), t + δ_t) for δ = [δ_t; δ_R].
@@ -88,8 +110,12 @@ class PoseGraphCost {
   // is given, it receives a bound on the rounding error of f at x: the residuals are differences
   // of terms as large as the positions and measurements, so f is only as accurate as
   // Σ_e ‖r_e‖·ε·(1 + ‖t_u‖ + ‖t_v‖ + ‖ẑ‖), which can be far above ε·f as f → 0.
+  // If `grad_rounding` is given, it receives a bound on the rounding error of ‖grad f‖:
+  // Σ_e ‖J_e‖·ε·scale_e. A solve cannot drive ‖grad f‖ below it (with covariance weighting it
+  // can exceed a fixed ε by far: a known prior's weight is 1/σ² = 1e12), so the solvers stop
+  // there too.
   double CostAndGradient(std::span<const SE3> x, std::vector<Vec6>* grad,
-                         double* rounding = nullptr) const;
+                         double* rounding = nullptr, double* grad_rounding = nullptr) const;
 
  private:
   int num_nodes_;

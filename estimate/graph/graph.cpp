@@ -1,6 +1,7 @@
 #include "estimate/graph/graph.h"
 
 #include "estimate/common/check.h"
+#include "estimate/common/error.h"
 
 namespace mrloc {
 
@@ -24,30 +25,33 @@ void MeasurementGraph::AddEdge(Edge e) {
   edges_.push_back(std::move(e));
 }
 
-void GrowGraph(const std::map<int, SE3>& initial, const StepRows& rows, MeasurementGraph* graph) {
+void GrowGraph(const std::map<int, SE3>& initial, const StepRows& rows, MeasurementGraph* graph,
+               const std::map<int, Mat6>& initial_cov) {
   const int k = graph->step() + 1;
   if (k == 0) {
     graph->AddNode(kGroundedNode);
     for (const auto& [robot, T_0i] : initial) {
       graph->AddNode({robot, 0});
-      graph->AddEdge({kGroundedNode, {robot, 0}, PoseMeasurement{T_0i}, EdgeKind::kPrior});
+      const auto cov = initial_cov.find(robot);
+      graph->AddEdge({kGroundedNode, {robot, 0}, PoseMeasurement{T_0i}, EdgeKind::kPrior, 0, Vec3::Zero(),
+                      cov == initial_cov.end() ? Covariance() : Covariance(cov->second)});
     }
   } else {
     for (const auto& [robot, T_0i] : initial) graph->AddNode({robot, k});
   }
   for (const InterTimeRow& r : rows.inter_time) {
     MRLOC_CHECK(r.k == k, "inter-time row of step " << r.k << " while growing to " << k);
-    graph->AddEdge({{r.robot, k - 1}, {r.robot, k}, PoseMeasurement{r.T_prev_curr},
-                    EdgeKind::kInterTime});
+    graph->AddEdge({{r.robot, k - 1}, {r.robot, k}, PoseMeasurement{r.T_prev_curr}, EdgeKind::kInterTime, 0,
+                    Vec3::Zero(), r.cov});
   }
   for (const InterRobotRow& r : rows.inter_robot) {
     MRLOC_CHECK(r.k == k, "inter-robot row of step " << r.k << " while growing to " << k);
-    graph->AddEdge({{r.observer, k}, {r.target, k}, r.z, EdgeKind::kInterRobot});
+    graph->AddEdge({{r.observer, k}, {r.target, k}, r.z, EdgeKind::kInterRobot, 0, Vec3::Zero(), r.cov});
   }
   for (const LandmarkRow& r : rows.landmark) {
     MRLOC_CHECK(r.k == k, "landmark row of step " << r.k << " while growing to " << k);
     MRLOC_CHECK(IsPointType(TypeOf(r.z)), "landmark row of type " << ToString(TypeOf(r.z)));
-    graph->AddEdge({{r.observer, k}, kGroundedNode, r.z, EdgeKind::kLandmark, r.landmark, r.p_0l});
+    graph->AddEdge({{r.observer, k}, kGroundedNode, r.z, EdgeKind::kLandmark, r.landmark, r.p_0l, r.cov});
   }
 }
 
@@ -55,20 +59,59 @@ MeasurementGraph BuildGraph(const MeasurementSet& set, int k) {
   const auto steps = set.RowsByStep();
   MRLOC_CHECK(k >= 0 && k < static_cast<int>(steps.size()), "step " << k << " out of range");
   MeasurementGraph g;
-  for (int s = 0; s <= k; ++s) GrowGraph(set.initial, steps[s], &g);
+  for (int s = 0; s <= k; ++s) GrowGraph(set.initial, steps[s], &g, set.initial_cov);
   return g;
 }
 
-GraphCost BuildCost(const MeasurementGraph& graph) {
+namespace {
+
+const char* KindName(EdgeKind k) {
+  switch (k) {
+    case EdgeKind::kPrior: return "prior";
+    case EdgeKind::kInterTime: return "inter-time";
+    case EdgeKind::kInterRobot: return "inter-robot";
+    case EdgeKind::kLandmark: return "landmark";
+  }
+  return "?";
+}
+
+// W for an edge under covariance weighting (graph.h).
+Covariance Whitening(const Edge& e, const CostOptions& o) {
+  Covariance cov = e.cov;
+  if (cov.size() == 0) {
+    if (e.kind != EdgeKind::kPrior)
+      throw InputError("weighting: covariance needs a covariance on every measurement, but the " +
+                       std::string(KindName(e.kind)) + " " + std::string(ToString(TypeOf(e.z))) + " row of robot " +
+                       std::to_string(e.from.robot) + " at step " + std::to_string(e.from.k) +
+                       " has none (docs/formats.md §2.1)");
+    cov = Covariance::Identity(6, 6) * (o.known_prior_sigma * o.known_prior_sigma);
+  }
+  const Covariance L = SqrtInformation(cov);
+  if (const auto* pose = std::get_if<PoseMeasurement>(&e.z)) {
+    Mat6 A_inv = Mat6::Identity();
+    A_inv.topLeftCorner<3, 3>() = pose->T_ij.rotation().matrix().transpose();
+    return Covariance(L * A_inv);
+  }
+  return L;
+}
+
+}  // namespace
+
+GraphCost BuildCost(const MeasurementGraph& graph, const CostOptions& options) {
   const auto& nodes = graph.nodes();
   std::vector<int> var(nodes.size(), kGroundedIndex);
   int n = 0;
   for (std::size_t u = 0; u < nodes.size(); ++u)
     if (nodes[u].robot != 0) var[u] = n++;
+  const bool weighted = options.weighting == Weighting::kCovariance;
   std::vector<CostEdge> edges;
   edges.reserve(graph.edges().size());
-  for (const Edge& e : graph.edges())
-    edges.push_back({var[graph.IndexOf(e.from)], var[graph.IndexOf(e.to)], e.z, KnownFrame(e)});
+  for (const Edge& e : graph.edges()) {
+    CostEdge c{var[graph.IndexOf(e.from)], var[graph.IndexOf(e.to)], e.z, KnownFrame(e)};
+    c.bearing = weighted ? BearingResidual::kAngle : options.bearing;
+    if (weighted) c.whiten = Whitening(e, options);
+    edges.push_back(std::move(c));
+  }
   return {PoseGraphCost(n, std::move(edges)), std::move(var)};
 }
 

@@ -27,6 +27,7 @@ struct Edge {
   EdgeKind kind = EdgeKind::kInterRobot;
   int landmark = 0;           // kLandmark: the landmark's id
   Vec3 p_0l = Vec3::Zero();   // kLandmark: its known position in frame 0
+  Covariance cov{};           // z's covariance (noise.h); empty: none given
 };
 
 // The value of the `to` end of e when it is a known frame: (I, p_0l) for a landmark edge,
@@ -59,9 +60,11 @@ class MeasurementGraph {
 
 // Grows G(k-1) into G(k) (k = graph.step() + 1): at k = 0 the grounded node, every robot's node
 // (i, 0) and its prior edge; at every k the inter-time edges into (i, k) and the inter-robot
-// edges of step k, and its landmark edges. `initial` lists the robots and their k = 0 priors;
-// `rows` are step k's rows.
-void GrowGraph(const std::map<int, SE3>& initial, const StepRows& rows, MeasurementGraph* graph);
+// edges of step k, and its landmark edges. `initial` lists the robots and their k = 0 priors,
+// `initial_cov` the priors' covariances where given; `rows` are step k's rows. Every edge
+// carries its row's covariance.
+void GrowGraph(const std::map<int, SE3>& initial, const StepRows& rows, MeasurementGraph* graph,
+               const std::map<int, Mat6>& initial_cov = {});
 
 // G(k) built from scratch.
 MeasurementGraph BuildGraph(const MeasurementSet& set, int k);
@@ -74,7 +77,21 @@ struct GraphCost {
   PoseGraphCost cost;
   std::vector<int> variable;  // node index → variable index, kGroundedIndex for the grounded node
 };
-GraphCost BuildCost(const MeasurementGraph& graph);
+
+// How BuildCost weights the edges; the defaults are the papers' cost.
+struct CostOptions {
+  Weighting weighting = Weighting::kUnit;
+  // With kUnit; with kCovariance a bearing is always whitened in its tangent plane (the angle
+  // form), since the paper's 3-entry residual has a singular covariance.
+  BearingResidual bearing = BearingResidual::kPaper;
+  // kCovariance: the standard deviation (m, rad per axis) of a prior edge without a covariance,
+  // i.e. a pose known exactly (Assumption 1) up to this.
+  double known_prior_sigma = 1e-6;
+};
+// With kCovariance, every edge but a prior must carry a covariance: an InputError otherwise.
+// The whitening of an edge is W = L·A⁻¹ with LᵀL = Σ⁻¹ and r ≈ −Aξ at the truth: A = diag(R̂, I)
+// for a pose (r_t = −R̂ρ, r_R = −φ), A = I for the other types (the bearing's tangent form).
+GraphCost BuildCost(const MeasurementGraph& graph, const CostOptions& options = {});
 
 // Values T_0u of every node of a graph, aligned with graph.nodes(); the grounded node is Identity.
 struct GraphValues {

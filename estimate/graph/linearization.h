@@ -58,7 +58,7 @@ class NormalEquations {
   // With `exact`, H is the Hessian of the pullback f∘Retract_x at 0 instead of JᵀJ: each edge's
   // 12×12 block comes from central differences of its analytic gradient (ExactEdgeHessian).
   double Build(const std::vector<SE3>& x, bool exact = false) {
-    double noise = 0;
+    double noise = 0, grad_noise = 0;
     std::fill(H_.valuePtr(), H_.valuePtr() + H_.nonZeros(), 0.0);
     g_.setZero(H_.rows());
     double f = 0;
@@ -71,9 +71,11 @@ class NormalEquations {
       const int d = res.dim;
       const auto r = res.r.head(d);
       f += 0.5 * r.squaredNorm();
-      noise += r.norm() * ResidualScale(e, x_u, x_v);
+      const double scale = ResidualScale(e, x_u, x_v);
+      noise += r.norm() * scale;
       const auto Jv = res.J_v.topRows(d);
       const auto Ju = res.J_u.topRows(d);
+      grad_noise += (Ju.norm() + Jv.norm()) * scale;
       const bool free_u = e.u != kGroundedIndex, free_v = e.v != kGroundedIndex;
       if (free_v) g_.segment<6>(6 * e.v) += Jv.transpose() * r;
       if (free_u) g_.segment<6>(6 * e.u) += Ju.transpose() * r;
@@ -91,9 +93,12 @@ class NormalEquations {
       if (free_u && free_v) Add(slots_[i].uv, e.u > e.v ? Mat66(Hvu.transpose()) : Hvu, false);
     }
     rounding_ = 16 * std::numeric_limits<double>::epsilon() * (noise + f);
+    grad_rounding_ = std::numeric_limits<double>::epsilon() * grad_noise;
     return f;
   }
   double rounding() const { return rounding_; }
+  // A bound on the rounding error of ‖g‖ (PoseGraphCost::CostAndGradient).
+  double gradient_rounding() const { return grad_rounding_; }
 
   // A = H + λ·diag(max(H_ii, 1e-12)), same pattern as H.
   void Damped(double lambda, Eigen::SparseMatrix<double>* A) const {
@@ -137,6 +142,7 @@ class NormalEquations {
   std::vector<EdgeSlots> slots_;
   std::vector<int> diag_;
   double rounding_ = 0;
+  double grad_rounding_ = 0;
 };
 
 }  // namespace mrloc

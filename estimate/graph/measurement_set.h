@@ -34,7 +34,7 @@ struct InterTimeRow {
   int robot = 0;
   SE3 T_prev_curr;
   long source_line = 0;  // line in inter_time.csv, 0 if not read from a file
-  Covariance cov;        // 6×6 of ξ in T_prev_curr·Exp(ξ); empty: none given (noise.h)
+  Covariance cov{};      // 6×6 of ξ in T_prev_curr·Exp(ξ); empty: none given (noise.h)
 };
 
 // Robot `observer` (i) measured robot `target` (j) at step k.
@@ -44,7 +44,7 @@ struct InterRobotRow {
   int target = 0;
   Measurement z;
   long source_line = 0;  // line in inter_robot.csv, 0 if not read from a file
-  Covariance cov;        // z's covariance, TangentDim(TypeOf(z)) square; empty: none given
+  Covariance cov{};      // z's covariance, TangentDim(TypeOf(z)) square; empty: none given
 };
 
 // Robot `observer` (i) measured landmark `landmark` (ℓ) at step k. A landmark is a point with a
@@ -57,7 +57,7 @@ struct LandmarkRow {
   Vec3 p_0l = Vec3::Zero();  // the landmark's known position in frame 0, from landmarks.csv
   Measurement z;
   long source_line = 0;      // line in inter_landmark.csv, 0 if not read from a file
-  Covariance cov;            // z's covariance, as for InterRobotRow; empty: none given
+  Covariance cov{};          // z's covariance, as for InterRobotRow; empty: none given
 };
 
 // Whether a measurement type can be made of a landmark (a point): position, bearing, distance.

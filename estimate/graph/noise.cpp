@@ -89,6 +89,12 @@ Covariance FromUpperTriangle(const std::vector<double>& cells, int dim) {
   return cov;
 }
 
+Mat6 ComposeCovariance(const Mat6& P_a, const SE3& T_ab, const Mat6& P_ab) {
+  const Mat6 A = T_ab.Inverse().Adjoint();
+  const Mat6 P = A * P_a * A.transpose() + P_ab;
+  return 0.5 * (P + P.transpose());
+}
+
 Covariance SqrtInformation(const Covariance& cov) {
   // cov = L Lᵀ (Cholesky) ⇒ cov⁻¹ = L⁻ᵀ L⁻¹ ⇒ the square root is L⁻¹.
   Eigen::LLT<Eigen::MatrixXd> llt{Eigen::MatrixXd(cov)};

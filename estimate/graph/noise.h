@@ -42,6 +42,11 @@ std::string CovarianceProblem(const Covariance& cov, int dim);
 std::vector<double> UpperTriangle(const Covariance& cov);
 Covariance FromUpperTriangle(const std::vector<double>& cells, int dim);
 
+// The covariance of T_a·T_ab, first order, when T_a·Exp(ξa) and T_ab·Exp(ξb) are independent:
+// T_a Exp(ξa) T_ab Exp(ξb) = T_a T_ab Exp(Ad(T_ab⁻¹)ξa) Exp(ξb), so
+// P = Ad(T_ab⁻¹) P_a Ad(T_ab⁻¹)ᵀ + P_ab (dead reckoning's propagation).
+Mat6 ComposeCovariance(const Mat6& P_a, const SE3& T_ab, const Mat6& P_ab);
+
 // L with LᵀL = cov⁻¹ (the square-root information), so that ‖L r‖² = rᵀ cov⁻¹ r. CHECKs that
 // cov is positive definite.
 Covariance SqrtInformation(const Covariance& cov);

@@ -37,14 +37,15 @@ SolveSummary MinimizeGradientDescent(const PoseGraphCost& cost, std::vector<SE3>
   SolveSummary s;
   std::vector<Vec6> grad, grad_new;
   std::vector<SE3> trial(x->size());
-  double rounding = 0, rounding_new = 0, f_at_new = 0;
+  double rounding = 0, rounding_new = 0, f_at_new = 0, grad_rounding_new = 0;
   bool have_new = false;
-  double f = cost.CostAndGradient(*x, &grad, &rounding);
+  double grad_rounding = 0;
+  double f = cost.CostAndGradient(*x, &grad, &rounding, &grad_rounding);
   double gnorm = GradientNorm(grad);
   s.initial_cost = f;
   s.termination = Termination::kMaxIterations;
   while (true) {
-    if (gnorm <= o.epsilon) {
+    if (gnorm <= std::max(o.epsilon, grad_rounding)) {  // ε, or as small as rounding allows
       s.termination = Termination::kGradientTolerance;
       break;
     }
@@ -60,7 +61,7 @@ SolveSummary MinimizeGradientDescent(const PoseGraphCost& cost, std::vector<SE3>
       if (solver_detail::WithinRounding(f, f_new, rounding)) {
         // f cannot resolve this step: take the decrease from the gradients at both ends
         // (trapezoid rule along the step), f − f_new ≈ (η/2)·gᵀ(g + g_new).
-        f_at_new = cost.CostAndGradient(trial, &grad_new, &rounding_new);
+        f_at_new = cost.CostAndGradient(trial, &grad_new, &rounding_new, &grad_rounding_new);
         have_new = true;
         decrease = 0;
         for (std::size_t u = 0; u < grad.size(); ++u) decrease += grad[u].dot(grad[u] + grad_new[u]);
@@ -78,8 +79,9 @@ SolveSummary MinimizeGradientDescent(const PoseGraphCost& cost, std::vector<SE3>
       grad.swap(grad_new);
       f = f_at_new;
       rounding = rounding_new;
+      grad_rounding = grad_rounding_new;
     } else {
-      f = cost.CostAndGradient(*x, &grad, &rounding);
+      f = cost.CostAndGradient(*x, &grad, &rounding, &grad_rounding);
     }
     gnorm = GradientNorm(grad);
     ++s.iterations;

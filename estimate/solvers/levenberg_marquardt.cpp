@@ -40,7 +40,7 @@ SolveSummary MinimizeLevenbergMarquardt(const PoseGraphCost& cost, std::vector<S
   int solves = 0;
   while (true) {
     const double gnorm = ne.g().norm();
-    if (gnorm <= o.epsilon) {
+    if (gnorm <= std::max(o.epsilon, ne.gradient_rounding())) {  // ε, or as small as rounding allows
       s.termination = Termination::kGradientTolerance;
       break;
     }

@@ -6,32 +6,17 @@
 #include <cmath>
 #include <random>
 
+#include "common/random_poses.h"
+
 #include "common/test_util.h"
 #include "estimate/graph/cost.h"
 
 namespace mrloc {
 namespace {
 
-std::mt19937_64& Rng() {
-  static std::mt19937_64 rng(424242);
-  return rng;
-}
-Vec3 RandVec(double s = 1) {
-  std::normal_distribution<double> n(0, s);
-  return {n(Rng()), n(Rng()), n(Rng())};
-}
-SE3 RandPose() { return SE3(SO3::Exp(RandVec(1.0)), RandVec(2.0)); }
-
-Measurement RandMeasurement(MeasurementType t) {
-  switch (t) {
-    case MeasurementType::kPose: return PoseMeasurement{RandPose()};
-    case MeasurementType::kOrientation: return OrientationMeasurement{SO3::Exp(RandVec())};
-    case MeasurementType::kPosition: return PositionMeasurement{RandVec(2)};
-    case MeasurementType::kBearing: return BearingMeasurement{RandVec().normalized()};
-    case MeasurementType::kDistance: return DistanceMeasurement{std::abs(RandVec()(0)) + 0.5};
-  }
-  return {};
-}
+using test::RandMeasurement;
+using test::RandPose;
+using test::RandVec;
 
 // §5, written out independently of the residuals: ½ × the table's cost.
 double PaperEdgeCost(const Measurement& z, const SE3& Tu, const SE3& Tv) {

@@ -52,7 +52,7 @@ TEST(DeadReckoning, NoiseFreeSimulationIsExact) {
 
 TEST(DeadReckoning, RejectsStepsOutOfOrder) {
   DeadReckoning dr;
-  dr.Reset({{1, SE3()}});
+  dr.Reset({{{1, SE3()}}, {}});
   EXPECT_THROW(dr.Step({1, {}}), InternalError);
 }
 

@@ -220,7 +220,7 @@ class IgnoresLandmarks final : public Estimator {
  public:
   std::string Name() const override { return "ignores"; }
   EstimatorTraits Traits() const override { return {}; }
-  void Reset(const std::map<int, SE3>& initial) override { T_ = initial; }
+  void Reset(const Priors& priors) override { T_ = priors.T_0i; }
   StepOutput Step(const StepInput&) override { return {T_, {}, {}}; }
 
  private:

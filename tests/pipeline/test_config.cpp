@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include "common/test_util.h"
+#include "datasets/io/measurement_io.h"
+#include "datasets/sim/simulator.h"
 #include "estimate/common/error.h"
 #include "datasets/io/csv.h"
 #include "datasets/sim/recorded_run.h"
@@ -174,6 +176,11 @@ class Perturber final : public FieldVisitor {
 // from an options struct's VisitFields fails the coverage check.
 TEST(Config, EveryEstimatorFieldRoundTripsThroughSummaryYaml) {
   test::TempDir tmp;
+  // A set with covariances on every row, so that any weighting can run.
+  SimOptions so;
+  so.robots = 3;
+  so.steps = 5;
+  WriteMeasurementSet(tmp / "set", Simulate(so, 1));
   for (const EstimatorEntry& e : Estimators()) {
     const std::string name(e.name);
     auto options = e.default_options();
@@ -185,7 +192,7 @@ TEST(Config, EveryEstimatorFieldRoundTripsThroughSummaryYaml) {
     std::string yaml = name + ":\n";
     for (const auto& [k, v] : p.values()) yaml += "  " + k + ": " + v + "\n";
     test::WriteText(tmp / (name + ".yaml"), yaml);
-    const auto r = test::RunMrloc("estimate " + test::Q(test::TestData("tiny")) + " --estimator " + name +
+    const auto r = test::RunMrloc("estimate " + test::Q(tmp / "set") + " --estimator " + name +
                                   " --out " + test::Q(tmp / (name + ".csv")) + " --config " +
                                   test::Q(tmp / (name + ".yaml")) + " -q");
     ASSERT_EQ(r.exit_code, 0) << name << ": " << r.err << "\n" << yaml;
