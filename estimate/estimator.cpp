@@ -45,7 +45,9 @@ RunResult RunEstimator(Estimator& estimator, const MeasurementSet& set,
       MRLOC_CHECK(set.initial.count(robot), "unknown robot " << robot);
       result.estimates.emplace_hint(result.estimates.end(), PoseId{robot, k}, T);
     }
+    for (const auto& [robot, P] : out.cov) result.covariances.emplace_hint(result.covariances.end(), PoseId{robot, k}, P);
     out.T_0i.clear();
+    out.cov.clear();
     result.steps.push_back(std::move(out));
     if (progress) progress(k, K);
   }

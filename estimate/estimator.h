@@ -86,6 +86,7 @@ std::map<int, const SE3*> OdometryOf(const StepInput& in, const RobotMap& robots
 
 struct StepOutput {
   std::map<int, SE3> T_0i;            // robot → estimate of T_0i(k) as known at k
+  std::map<int, Mat6> cov;            // robot → its covariance (ξ in T_0i·Exp(ξ)), if the estimator gives one
   std::vector<SolveSummary> solves;   // zero or more solves this step
   std::map<int, CommStats> sent;      // robot → what it sent this step (distributed only)
   long landmarks_gated = 0;           // landmark sightings left out by an outlier gate
@@ -134,6 +135,7 @@ class RegisteredEstimator : public Estimator {
 // Everything one run produces.
 struct RunResult {
   PoseTable estimates;                 // (k, robot) → causal estimate
+  CovarianceTable covariances;         // (k, robot) → its covariance, where the estimator gave one
   std::vector<StepOutput> steps;       // per step: solves and channel counts (T_0i cleared)
   std::optional<PoseTable> smoothed;
 };

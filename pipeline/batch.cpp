@@ -12,6 +12,7 @@
 #include "estimate/common/error.h"
 #include "estimate/graph/project.h"
 #include "evaluate/bootstrap.h"
+#include "evaluate/consistency.h"
 #include "evaluate/plot.h"
 #include "evaluate/tables.h"
 #include "pipeline/config.h"
@@ -76,19 +77,29 @@ std::string AggregateBatch(const BatchRequest& request) {
   std::vector<GroupStatistics> groups;
   // Per (group, robot): the final and the mean-over-steps error of each trial, for robots.csv.
   std::map<std::pair<std::string, int>, std::vector<RobotErrorSummary>> per_robot;
+  std::string nees_csv;  // groups whose estimates carry covariances
   for (const auto& v : request.variants) {
     for (const auto& e : request.estimators) {
       BootstrapStatistics stats(request.bootstrap, request.seed);
+      NeesStatistics nees;
       for (std::size_t t = 0; t < request.trials.size(); ++t) {
         const fs::path p = RunPath(request, {t, v, e});
         std::error_code ec;
         if (!fs::exists(p, ec)) continue;  // failed: reported by the run
-        const std::vector<PoseError> errors =
-            ComputeErrors(ReadPoseTable(request.trials[t] / "truth.csv"), ReadPoseTable(p));
+        CovarianceTable cov;
+        const PoseTable truth = ReadPoseTable(request.trials[t] / "truth.csv"), est = ReadPoseTable(p, &cov);
+        const std::vector<PoseError> errors = ComputeErrors(truth, est);
         stats.AddTrial(t, errors);
+        nees.AddTrial(truth, est, cov);
         for (const auto& [robot, s] : PerRobotErrors(errors)) per_robot[{v + "/" + e, robot}].push_back(s);
       }
       groups.push_back({v, e, stats.Rows()});
+      if (!nees.empty()) {
+        std::vector<NeesStatistics::Row> rows = nees.Rows();
+        for (const auto& r : nees.AverageOverSteps()) rows.push_back(r);
+        const std::string csv = NeesCsv(rows, "variant,estimator,", v + "," + e + ",");
+        nees_csv += nees_csv.empty() ? csv : csv.substr(csv.find('\n') + 1);
+      }
       for (const auto& r : groups.back().rows) last_step = std::max(last_step, r.point.id.k);
     }
   }
@@ -96,6 +107,7 @@ std::string AggregateBatch(const BatchRequest& request) {
   const long trials = static_cast<long>(request.trials.size());
   const std::string md = SummaryMarkdown(groups, request.table_robot, steps, trials);
   WriteFileAtomic(request.out / "summary.csv", SummaryCsv(groups));
+  if (!nees_csv.empty()) WriteFileAtomic(request.out / "nees.csv", nees_csv);
   WriteFileAtomic(request.out / "summary.md", md);
   WriteFileAtomic(request.out / "summary.tex", SummaryLatex(groups, request.table_robot, steps));
   // Means over trials with percentile-bootstrap 95 % intervals, the same resamples for every group.
@@ -206,7 +218,8 @@ BatchReport RunBatch(const BatchRequest& original, const CommandIo& io) {
     const Run& run = *todo[i];
     const MeasurementSet set = Variant(request.trials[run.trial], run.variant);
     ConfiguredEstimator est = MakeEstimator(run.estimator, request.config);
-    WritePoseTable(RunPath(request, run), RunEstimator(*est.estimator, set).estimates);
+    const RunResult result = RunEstimator(*est.estimator, set);
+    WritePoseTable(RunPath(request, run), result.estimates, result.covariances);
   }, callbacks);
   progress.Finish();
   for (const PoolFailure& f : failed) report.failures.push_back(name(f.index) + ": " + f.what);

@@ -15,6 +15,7 @@
 #include "datasets/sim/simulator.h"
 #include "estimate/common/error.h"
 #include "estimate/graph/project.h"
+#include "evaluate/consistency.h"
 #include "evaluate/errors.h"
 #include "estimate/registry.h"
 #include "pipeline/config.h"
@@ -89,7 +90,7 @@ EstimateReport RunEstimate(const EstimateRequest& request, const CommandIo& io) 
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   progress->Finish();
 
-  WritePoseTable(request.out, result.estimates);
+  WritePoseTable(request.out, result.estimates, result.covariances);
   if (result.smoothed) WritePoseTable(BesidePath(request.out, "smoothed.csv"), *result.smoothed);
 
   // Solve and channel totals; per-step channel counts go to .comm.csv.
@@ -197,6 +198,7 @@ EvaluateReport RunEvaluate(const EvaluateRequest& request, const CommandIo& io) 
   fs::create_directories(request.out);
   EvaluateReport report;
   ErrorStatistics stats;
+  NeesStatistics nees;  // of the estimates that carry covariances
   AtomicOutputFile errors_file(request.out / "errors.csv");
   std::ostream& errors = errors_file.stream();
   errors << "trial,k,robot,ex,ey,ez,e_pos,e_rot\n";
@@ -209,7 +211,9 @@ EvaluateReport RunEvaluate(const EvaluateRequest& request, const CommandIo& io) 
   for (std::size_t t = 0; t < request.estimates.size(); ++t) {
     const PoseTable truth_t = shared_truth ? PoseTable() : ReadPoseTable(request.truth[t]);
     const PoseTable& truth = shared_truth ? *shared_truth : truth_t;
-    const PoseTable estimates = ReadPoseTable(request.estimates[t]);
+    CovarianceTable cov;
+    const PoseTable estimates = ReadPoseTable(request.estimates[t], &cov);
+    nees.AddTrial(truth, estimates, cov);
     MatchCounts counts;
     const std::vector<PoseError> trial = ComputeErrors(truth, estimates, &counts);
     if (counts.estimates_without_truth > 0) {
@@ -252,6 +256,11 @@ EvaluateReport RunEvaluate(const EvaluateRequest& request, const CommandIo& io) 
     w.Double(r.rot_mean).Double(r.rot_rms).End();
   }
   WriteFileAtomic(request.out / "summary.csv", summary);
+  if (!nees.empty()) {
+    std::vector<NeesStatistics::Row> nees_rows = nees.Rows();
+    for (const auto& r : nees.AverageOverSteps()) nees_rows.push_back(r);
+    WriteFileAtomic(request.out / "nees.csv", NeesCsv(nees_rows));
+  }
 
   const std::vector<int> steps = request.steps.empty() ? DefaultTableSteps(last_step) : request.steps;
   report.markdown = "Position error of `" + request.label + "` over " +

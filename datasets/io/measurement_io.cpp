@@ -75,6 +75,15 @@ void CheckStepOrder(const CsvReader& r, int k, int prev_k, int min_k) {
   }
 }
 
+// The header line of a file with these columns, and the covariance columns if `with_cov`.
+template <std::size_t N>
+std::string HeaderLine(const std::string_view (&names)[N], bool with_cov) {
+  std::vector<std::string_view> h = Header(names);
+  if (with_cov)
+    for (const auto& c : CovarianceColumns()) h.push_back(c);
+  return CsvHeaderLine(h);
+}
+
 void AppendPose(CsvLineWriter& w, const SE3& T) {
   const Vec3& t = T.translation();
   const Eigen::Quaterniond q = T.rotation().ToQuaternion();
@@ -250,8 +259,9 @@ std::vector<LandmarkRow> ReadInterLandmark(const fs::path& path, const std::map<
   return rows;
 }
 
-PoseTable ReadPoses(const fs::path& path, const std::map<int, SE3>* initial) {
+PoseTable ReadPoses(const fs::path& path, const std::map<int, SE3>* initial, CovarianceTable* cov = nullptr) {
   CsvReader r(path, Header(kPoseHeader));
+  const bool with_cov = HasCovarianceColumns(r, std::size(kPoseHeader));
   PoseTable poses;
   int k_prev = 0;
   while (r.Next()) {
@@ -261,6 +271,7 @@ PoseTable ReadPoses(const fs::path& path, const std::map<int, SE3>* initial) {
     if (!poses.emplace(PoseId{robot, k}, ReadPose(r, 2)).second) {
       r.Fail("duplicate row for robot " + std::to_string(robot) + " at k = " + std::to_string(k));
     }
+    if (with_cov && cov) (*cov)[PoseId{robot, k}] = ReadCovarianceCells(r, std::size(kPoseHeader), 6);
     k_prev = k;
   }
   return poses;
@@ -268,7 +279,7 @@ PoseTable ReadPoses(const fs::path& path, const std::map<int, SE3>* initial) {
 
 }  // namespace
 
-PoseTable ReadPoseTable(const fs::path& path) { return ReadPoses(path, nullptr); }
+PoseTable ReadPoseTable(const fs::path& path, CovarianceTable* cov) { return ReadPoses(path, nullptr, cov); }
 
 Measurement ReadMeasurementCells(const CsvReader& r) { return ReadCells(r); }
 SE3 ReadPoseCells(const CsvReader& r, std::size_t col) { return ReadPose(r, col); }
@@ -294,20 +305,23 @@ MeasurementSet ReadMeasurementSet(const fs::path& dir) {
   return set;
 }
 
-std::string FormatPoseTable(const PoseTable& poses) {
-  std::string out = CsvHeaderLine(Header(kPoseHeader));
-  out.reserve(poses.size() * 120);
+std::string FormatPoseTable(const PoseTable& poses, const CovarianceTable& cov) {
+  bool with_cov = !poses.empty();
+  for (const auto& [id, T] : poses) with_cov = with_cov && cov.count(id);
+  std::string out = HeaderLine(kPoseHeader, with_cov);
+  out.reserve(poses.size() * (with_cov ? 400 : 120));
   CsvLineWriter w(&out);
   for (const auto& [id, T] : poses) {
     w.Int(id.k).Int(id.robot);
     AppendPose(w, T);
+    if (with_cov) AppendCovarianceCells(w, cov.at(id));
     w.End();
   }
   return out;
 }
 
-void WritePoseTable(const fs::path& path, const PoseTable& poses) {
-  WriteFileAtomic(path, FormatPoseTable(poses));
+void WritePoseTable(const fs::path& path, const PoseTable& poses, const CovarianceTable& cov) {
+  WriteFileAtomic(path, FormatPoseTable(poses, cov));
 }
 
 namespace {
@@ -335,15 +349,6 @@ void AppendMeasurementCells(CsvLineWriter& w, const Measurement& m) {
         }
       },
       m);
-}
-
-// The header line of a file with these columns, and the covariance columns if `with_cov`.
-template <std::size_t N>
-std::string HeaderLine(const std::string_view (&names)[N], bool with_cov) {
-  std::vector<std::string_view> h = Header(names);
-  if (with_cov)
-    for (const auto& c : CovarianceColumns()) h.push_back(c);
-  return CsvHeaderLine(h);
 }
 
 // inter_robot.csv and inter_landmark.csv: `other` is the target or the landmark.

@@ -32,10 +32,12 @@ void WriteMeasurementSetAtomic(const std::filesystem::path& dir, const Measureme
 
 // Reads an estimates file or truth.csv. Rows must be in non-decreasing k with no duplicate
 // (k, robot).
-PoseTable ReadPoseTable(const std::filesystem::path& path);
+// With `cov`, also the covariance columns (formats.md §3), where the file has them.
+PoseTable ReadPoseTable(const std::filesystem::path& path, CovarianceTable* cov = nullptr);
 // Writes `poses` sorted by (k, robot), quaternions with qw >= 0.
-void WritePoseTable(const std::filesystem::path& path, const PoseTable& poses);
-std::string FormatPoseTable(const PoseTable& poses);
+// With covariances for every row, the 21 covariance columns too (formats.md §3).
+void WritePoseTable(const std::filesystem::path& path, const PoseTable& poses, const CovarianceTable& cov = {});
+std::string FormatPoseTable(const PoseTable& poses, const CovarianceTable& cov = {});
 // "x,y,z,qw,qx,qy,qz" of T (round-trip digits, qw >= 0), no newline.
 std::string FormatPoseCells(const SE3& T);
 

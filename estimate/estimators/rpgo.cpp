@@ -3,6 +3,7 @@
 #include "estimate/common/check.h"
 #include "estimate/common/error.h"
 #include "estimate/graph/gate.h"
+#include "estimate/graph/linearization.h"
 
 namespace mrloc {
 
@@ -48,6 +49,20 @@ SolveSummary SolveGraph(const MeasurementGraph& graph, std::vector<SE3>* values,
   return s;
 }
 
+std::map<int, Mat6> Rpgo::Covariances(int k) const {
+  const GraphCost g = BuildCost(graph_, options_.Cost());
+  std::vector<SE3> x(g.cost.num_nodes());
+  for (std::size_t u = 0; u < g.variable.size(); ++u)
+    if (g.variable[u] != kGroundedIndex) x[g.variable[u]] = values_[u];
+  std::vector<int> vars;
+  for (const auto& [robot, T] : initial_) vars.push_back(g.variable[graph_.IndexOf({robot, k})]);
+  const std::vector<Mat6> P = MarginalCovariances(g.cost, x, vars);
+  std::map<int, Mat6> out;
+  std::size_t i = 0;
+  for (const auto& [robot, T] : initial_) out[robot] = P[i++];
+  return out;
+}
+
 Rpgo::Rpgo(RpgoOptions options) : options_(std::move(options)) { options_.Validate(); }
 
 void Rpgo::Reset(const Priors& priors) {
@@ -82,6 +97,7 @@ StepOutput Rpgo::Step(const StepInput& in) {
   for (const auto& [robot, T] : initial_) {
     out.T_0i[robot] = values_[graph_.IndexOf({robot, in.k})];
   }
+  if (options_.weighting == Weighting::kCovariance) out.cov = Covariances(in.k);
   return out;
 }
 

@@ -73,7 +73,8 @@ class Rpgo final : public RegisteredEstimator<Rpgo> {
   static constexpr std::string_view kName = "rpgo";
   static constexpr std::string_view kDescription =
       "centralized RPGO: re-solve the whole graph G(k) at every step (Sec. 3, Alg. 1)";
-  static constexpr EstimatorTraits kTraits{.uses_landmarks = true};
+  // gives_covariance: with weighting: covariance, H⁻¹ of the weighted G(k) at the solution.
+  static constexpr EstimatorTraits kTraits{.uses_landmarks = true, .gives_covariance = true};
   static constexpr bool kRunByDefault = true;
   using Options = RpgoOptions;
 
@@ -85,6 +86,8 @@ class Rpgo final : public RegisteredEstimator<Rpgo> {
   const std::vector<SE3>& values() const { return values_; }
 
  private:
+  // Each robot's marginal covariance at step k (linearization.h MarginalCovariances).
+  std::map<int, Mat6> Covariances(int k) const;
   RpgoOptions options_;
   std::map<int, SE3> initial_;
   std::map<int, Mat6> initial_cov_;

@@ -1,5 +1,7 @@
 #include "estimate/graph/linearization.h"
 
+#include <Eigen/SparseCholesky>
+
 namespace mrloc {
 
 namespace {
@@ -41,6 +43,27 @@ void ExactEdgeHessian(const CostEdge& e, const SE3& x_u, const SE3& x_v, Mat66* 
   *Huu = H.topLeftCorner<6, 6>();
   *Hvv = H.bottomRightCorner<6, 6>();
   *Hvu = H.bottomLeftCorner<6, 6>();
+}
+
+std::vector<Mat6> MarginalCovariances(const PoseGraphCost& cost, const std::vector<SE3>& x,
+                                      const std::vector<int>& vars) {
+  NormalEquations ne(cost);
+  ne.Build(x);
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt(ne.H());
+  MRLOC_CHECK(ldlt.info() == Eigen::Success, "information matrix not positive definite");
+  const long n = ne.H().rows();
+  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(n, 6 * static_cast<long>(vars.size()));
+  for (std::size_t i = 0; i < vars.size(); ++i) E.block<6, 6>(6 * vars[i], 6 * static_cast<long>(i)).setIdentity();
+  const Eigen::MatrixXd X = ldlt.solve(E);
+  std::vector<Mat6> out;
+  for (std::size_t i = 0; i < vars.size(); ++i) {
+    Mat6 A = Mat6::Identity();  // ξ = A δ: ρ = Rᵀδ_t
+    A.topLeftCorner<3, 3>() = x[vars[i]].rotation().matrix().transpose();
+    const Mat6 P_delta = X.block<6, 6>(6 * vars[i], 6 * static_cast<long>(i));
+    const Mat6 P = A * P_delta * A.transpose();
+    out.push_back(0.5 * (P + P.transpose()));
+  }
+  return out;
 }
 
 }  // namespace mrloc

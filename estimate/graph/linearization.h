@@ -22,6 +22,13 @@ namespace mrloc {
 void ExactEdgeHessian(const CostEdge& e, const SE3& x_u, const SE3& x_v, Mat66* Huu, Mat66* Hvv,
                       Mat66* Hvu);
 
+// The covariances of variables `vars` of a weighted cost at x: the diagonal 6×6 blocks of
+// H⁻¹ (H = JᵀJ, the Fisher information of whitened residuals at x), each converted from the
+// cost's local coordinates [δ_t; δ_R] to ξ = [ρ; φ] of T·Exp(ξ) (δ_t = Rρ, δ_R = φ). H must be
+// positive definite (the priors fix the gauge): an InternalError otherwise.
+std::vector<Mat6> MarginalCovariances(const PoseGraphCost& cost, const std::vector<SE3>& x,
+                                      const std::vector<int>& vars);
+
 // The Gauss–Newton system H = JᵀJ (lower triangle, compressed column), g = Jᵀr of a fixed graph.
 // The sparsity pattern and, for every edge, where its 6×6 blocks live in H's value array are
 // computed once; each iteration only writes values.

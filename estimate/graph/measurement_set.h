@@ -65,6 +65,8 @@ bool IsPointType(MeasurementType type);
 
 // Absolute poses T_0i(k) (map points in frame i(k) into frame 0), keyed by (k, robot).
 using PoseTable = std::map<PoseId, SE3>;
+// Covariances of absolute poses: (k, robot) → 6×6 of ξ in T_0i(k)·Exp(ξ).
+using CovarianceTable = std::map<PoseId, Mat6>;
 
 // Half-open index ranges of the rows of one step.
 struct StepRows {

@@ -221,7 +221,7 @@ class IgnoresLandmarks final : public Estimator {
   std::string Name() const override { return "ignores"; }
   EstimatorTraits Traits() const override { return {}; }
   void Reset(const Priors& priors) override { T_ = priors.T_0i; }
-  StepOutput Step(const StepInput&) override { return {T_, {}, {}}; }
+  StepOutput Step(const StepInput&) override { return {T_, {}, {}, {}}; }
 
  private:
   std::map<int, SE3> T_;

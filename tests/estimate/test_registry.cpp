@@ -35,7 +35,7 @@ TEST(Registry, EveryEntryBuildsItsEstimator) {
 TEST(Registry, TraitsOrderAndDefaults) {
   EXPECT_FALSE(GetEstimator("dr").traits.uses_inter_robot);
   EXPECT_TRUE(GetEstimator("drpgo").traits.distributed);
-  EXPECT_EQ(DescribeTraits(GetEstimator("rpgo").traits), "inter-robot, landmarks");
+  EXPECT_EQ(DescribeTraits(GetEstimator("rpgo").traits), "inter-robot, landmarks, covariance");
   EXPECT_EQ(DescribeTraits(EstimatorTraits{.uses_inter_robot = false}), "none");
   EXPECT_EQ(DefaultEstimators(), (std::vector<std::string>{"dr", "drpgo", "rpgo"}));
   EXPECT_EQ(InRegistryOrder({"rpgo", "x", "dr"}), (std::vector<std::string>{"dr", "rpgo", "x"}));

@@ -182,8 +182,14 @@ TEST(Weighting, TwoPositionsOfOneRobotGiveTheInverseVarianceMean) {
   ro.weighting = Weighting::kCovariance;
   ro.epsilon = 1e-10;
   Rpgo rpgo(ro);
-  const PoseTable est = RunEstimator(rpgo, s).estimates;
+  const RunResult res = RunEstimator(rpgo, s);
+  const PoseTable& est = res.estimates;
   EXPECT_LT((est.at({2, 0}).translation() - mean).norm(), 1e-6);
+  // Its covariance (H⁻¹ at the solution): 1/(1/σ_a² + 1/σ_b² + 1e-6) per axis, R = I.
+  const Mat6& P = res.covariances.at({2, 0});
+  const double var = 1 / (1 / 0.01 + 1 / 0.09 + 1e-6);
+  EXPECT_LT((P.topLeftCorner<3, 3>() - Mat3::Identity() * var).norm(), 1e-6 * var);
+  EXPECT_LT(res.covariances.at({1, 0}).diagonal().maxCoeff(), 1.01e-12);  // known: σ = 1e-6
   EXPECT_LT(est.at({1, 0}).translation().norm(), 1e-9);
   // Unweighted, the paper's cost: a plain compromise that ignores the sensors' accuracy.
   Rpgo unit;

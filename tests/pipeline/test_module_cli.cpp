@@ -208,3 +208,40 @@ TEST(Mrclam, OutOfOrderRowsAndARobotWithoutTruth) {
 
 }  // namespace
 }  // namespace mrloc
+
+namespace mrloc {
+namespace {
+
+// Weighted rpgo through the CLI: the estimates carry covariance columns, and evaluate then
+// writes nees.csv with the χ² bounds (docs/formats.md §3–4).
+TEST(EvaluateCli, WeightedEstimatesCarryCovariancesAndGetNees) {
+  TempDir tmp;
+  SimOptions o;
+  o.robots = 3;
+  o.steps = 8;
+  WriteMeasurementSet(tmp / "set", Simulate(o, 2));
+  test::WriteText(tmp / "w.yaml", "rpgo:\n  weighting: covariance\n");
+  auto r = RunMrloc("estimate " + Q(tmp / "set") + " --estimator rpgo --config " + Q(tmp / "w.yaml") + " --out " +
+                    Q(tmp / "e.csv") + " -q");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(ReadText(tmp / "e.csv").find(",cov_rz_rz\n"), std::string::npos);
+  CovarianceTable cov;
+  const PoseTable est = ReadPoseTable(tmp / "e.csv", &cov);
+  EXPECT_EQ(cov.size(), est.size());
+  r = RunMrloc("evaluate --truth " + Q(tmp / "set" / "truth.csv") + " --estimates " + Q(tmp / "e.csv") + " --out " +
+               Q(tmp / "ev") + " -q");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string nees = ReadText(tmp / "ev" / "nees.csv");
+  EXPECT_EQ(nees.rfind("k,robot,n,nees,nees_lo,nees_hi,", 0), 0u) << nees;
+  EXPECT_NE(nees.find("\nall,1,9,"), std::string::npos) << nees;
+  // Unweighted estimates have no covariance, and evaluate writes no nees.csv.
+  r = RunMrloc("estimate " + Q(tmp / "set") + " --estimator rpgo --out " + Q(tmp / "u.csv") + " -q");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(ReadText(tmp / "u.csv").find("cov_"), std::string::npos);
+  r = RunMrloc("evaluate --truth " + Q(tmp / "set" / "truth.csv") + " --estimates " + Q(tmp / "u.csv") + " --out " +
+               Q(tmp / "eu") + " -q");
+  EXPECT_FALSE(std::filesystem::exists(tmp / "eu" / "nees.csv"));
+}
+
+}  // namespace
+}  // namespace mrloc

@@ -1,0 +1,132 @@
+#include "evaluate/consistency.h"
+
+#include <cmath>
+#include <limits>
+
+#include "datasets/io/csv.h"
+#include "estimate/common/check.h"
+
+namespace mrloc {
+
+namespace {
+
+// P(a, x), the regularized lower incomplete gamma function: its series for x < a + 1, else 1 −
+// the continued fraction of Q (Press et al., Numerical Recipes, 3rd ed., Sec. 6.2).
+double RegularizedGammaP(double a, double x) {
+  if (x <= 0) return 0;
+  const double log_prefix = -x + a * std::log(x) - std::lgamma(a);
+  if (x < a + 1) {
+    double sum = 1 / a, term = sum;
+    for (int n = 1; n < 10000 && std::abs(term) > std::abs(sum) * 1e-16; ++n) {
+      term *= x / (a + n);
+      sum += term;
+    }
+    return sum * std::exp(log_prefix);
+  }
+  // Lentz's method for Q's continued fraction.
+  const double tiny = 1e-300;
+  double b = x + 1 - a, c = 1 / tiny, d = 1 / b, h = d;
+  for (int i = 1; i < 10000; ++i) {
+    const double an = -i * (i - a);
+    b += 2;
+    d = an * d + b;
+    if (std::abs(d) < tiny) d = tiny;
+    c = b + an / c;
+    if (std::abs(c) < tiny) c = tiny;
+    d = 1 / d;
+    const double delta = d * c;
+    h *= delta;
+    if (std::abs(delta - 1) < 1e-16) break;
+  }
+  return 1 - std::exp(log_prefix) * h;
+}
+
+}  // namespace
+
+double ChiSquareQuantile(double p, double dof) {
+  MRLOC_CHECK(p > 0 && p < 1 && dof > 0, "χ² quantile p " << p << ", dof " << dof);
+  double lo = 0, hi = dof + 10 * std::sqrt(2 * dof) + 10;
+  while (RegularizedGammaP(dof / 2, hi / 2) < p) hi *= 2;
+  for (int i = 0; i < 200 && hi - lo > 1e-12 * hi; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (RegularizedGammaP(dof / 2, mid / 2) < p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+NeesValue Nees(const SE3& truth, const SE3& estimate, const Mat6& cov) {
+  NeesValue v;
+  const Vec6 xi = (estimate.Inverse() * truth).Log();
+  v.pose = xi.dot(cov.ldlt().solve(xi));
+  const Mat3 R = estimate.rotation().matrix();
+  const Mat3 S = R * cov.topLeftCorner<3, 3>() * R.transpose();
+  const Vec3 e = estimate.translation() - truth.translation();
+  v.position = e.dot(S.ldlt().solve(e));
+  return v;
+}
+
+void NeesStatistics::AddTrial(const PoseTable& truth, const PoseTable& estimates, const CovarianceTable& cov) {
+  for (const auto& [id, P] : cov) {
+    const auto t = truth.find(id);
+    const auto e = estimates.find(id);
+    if (t == truth.end() || e == estimates.end()) continue;
+    const NeesValue v = Nees(t->second, e->second, P);
+    Acc& a = acc_[id];
+    ++a.n;
+    a.pose += v.pose;
+    a.position += v.position;
+  }
+}
+
+namespace {
+
+NeesStatistics::Row Bounded(PoseId id, long n, double pose_sum, double position_sum) {
+  NeesStatistics::Row r;
+  r.id = id;
+  r.n = n;
+  const double dn = static_cast<double>(n);
+  r.pose = pose_sum / dn;
+  r.position = position_sum / dn;
+  r.pose_lo = ChiSquareQuantile(0.025, 6 * dn) / dn;
+  r.pose_hi = ChiSquareQuantile(0.975, 6 * dn) / dn;
+  r.position_lo = ChiSquareQuantile(0.025, 3 * dn) / dn;
+  r.position_hi = ChiSquareQuantile(0.975, 3 * dn) / dn;
+  return r;
+}
+
+}  // namespace
+
+std::vector<NeesStatistics::Row> NeesStatistics::Rows() const {
+  std::vector<Row> rows;
+  for (const auto& [id, a] : acc_) rows.push_back(Bounded(id, a.n, a.pose, a.position));
+  return rows;
+}
+
+std::vector<NeesStatistics::Row> NeesStatistics::AverageOverSteps() const {
+  std::map<int, Acc> per_robot;
+  for (const auto& [id, a] : acc_) {
+    Acc& r = per_robot[id.robot];
+    r.n += a.n;
+    r.pose += a.pose;
+    r.position += a.position;
+  }
+  std::vector<Row> rows;
+  for (const auto& [robot, a] : per_robot) rows.push_back(Bounded(PoseId{robot, -1}, a.n, a.pose, a.position));
+  return rows;
+}
+
+std::string NeesCsv(const std::vector<NeesStatistics::Row>& rows, const std::string& prefix_header,
+                    const std::string& prefix) {
+  std::string csv = prefix_header + "k,robot,n,nees,nees_lo,nees_hi,position_nees,position_lo,position_hi\n";
+  for (const auto& r : rows) {
+    std::string line = prefix;
+    CsvLineWriter w(&line);
+    if (r.id.k >= 0) w.Int(r.id.k); else w.Str("all");
+    w.Int(r.id.robot).Int(r.n).Double(r.pose).Double(r.pose_lo).Double(r.pose_hi);
+    w.Double(r.position).Double(r.position_lo).Double(r.position_hi).End();
+    csv += line;
+  }
+  return csv;
+}
+
+}  // namespace mrloc

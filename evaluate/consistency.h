@@ -1,0 +1,57 @@
+// Filter consistency: the normalized estimation error squared (NEES; Bar-Shalom, Li & Kirubarajan
+// 2001, Sec. 5.4) of estimates that carry a covariance, per (k, robot) averaged over trials, with
+// the two-sided 95 % χ² bounds for that many trials: a consistent estimator's average NEES over N
+// trials is χ²(d·N)/N, with mean d.
+//   pose      ξᵀP⁻¹ξ, ξ = Log(T̂⁻¹T) (the truth T = T̂·Exp(ξ)), d = 6
+//   position  eᵀ(R̂ P_ρρ R̂ᵀ)⁻¹e, e = t̂ − t (the translation of T̂·Exp(ξ) is t̂ + R̂ρ), d = 3
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "estimate/graph/measurement_set.h"
+
+namespace mrloc {
+
+// The p-quantile (0 < p < 1) of χ² with `dof` > 0 degrees of freedom: the inverse of the
+// regularized lower incomplete gamma P(dof/2, x/2), by bisection to 1e-12 relative.
+double ChiSquareQuantile(double p, double dof);
+
+struct NeesValue {
+  double pose = 0;
+  double position = 0;
+};
+// One estimate's NEES against the truth.
+NeesValue Nees(const SE3& truth, const SE3& estimate, const Mat6& cov);
+
+class NeesStatistics {
+ public:
+  // One trial: every (k, robot) with truth, an estimate and a covariance.
+  void AddTrial(const PoseTable& truth, const PoseTable& estimates, const CovarianceTable& cov);
+
+  struct Row {
+    PoseId id;
+    long n = 0;                      // trials
+    double pose = 0, position = 0;   // mean NEES over the trials
+    double pose_lo = 0, pose_hi = 0, position_lo = 0, position_hi = 0;  // 95 % χ² bounds
+  };
+  std::vector<Row> Rows() const;
+  // Per robot, the mean over its steps and trials, with the bounds for that many samples.
+  std::vector<Row> AverageOverSteps() const;
+  bool empty() const { return acc_.empty(); }
+
+ private:
+  struct Acc {
+    long n = 0;
+    double pose = 0, position = 0;
+  };
+  std::map<PoseId, Acc> acc_;
+};
+
+// nees.csv: [variant,estimator,]k,robot,n,nees,nees_lo,nees_hi,position_nees,position_lo,position_hi
+// (`prefix` holds the leading cells with their commas, `prefix_header` their names).
+std::string NeesCsv(const std::vector<NeesStatistics::Row>& rows, const std::string& prefix_header = "",
+                    const std::string& prefix = "");
+
+}  // namespace mrloc
