@@ -15,7 +15,9 @@
 #include "datasets/sim/simulator.h"
 #include "estimate/common/error.h"
 #include "estimate/graph/project.h"
+#include "datasets/io/covariance_io.h"
 #include "evaluate/consistency.h"
+#include "evaluate/crlb.h"
 #include "evaluate/errors.h"
 #include "estimate/registry.h"
 #include "pipeline/config.h"
@@ -293,6 +295,31 @@ void WriteSimulateYaml(const SimulateRequest& request, const std::string& option
     << "seed: " << request.seed << "  # trial t uses TrialSeed(seed, t) (datasets/sim/seed.h)\n"
     << options_yaml;
   WriteFileAtomic(request.out / "simulate.yaml", y.str());
+}
+
+CrlbReport RunCrlb(const CrlbRequest& request, const CommandIo& io) {
+  if (!(request.known_prior_sigma > 0)) throw UsageError("crlb: --known-prior-sigma must be > 0");
+  const MeasurementSet set = ReadMeasurementSet(request.meas_dir);
+  auto progress = MakeProgress(io, "crlb", set.LastStep() + 1);
+  CrlbOptions o;
+  o.smoothed = request.smoothed;
+  o.known_prior_sigma = request.known_prior_sigma;
+  const std::vector<CrlbRow> rows = Crlb(set, o, [&](int k, int) { progress->Update(k + 1); });
+  progress->Finish();
+  std::string csv = "k,robot,position,orientation";
+  for (const auto& c : CovarianceColumns()) csv += "," + c;
+  csv += "\n";
+  CrlbReport report;
+  for (const CrlbRow& r : rows) {
+    CsvLineWriter w(&csv);
+    w.Int(r.id.k).Int(r.id.robot).Double(r.position).Double(r.orientation);
+    AppendCovarianceCells(w, r.covariance);
+    w.End();
+    if (r.id.robot == set.initial.begin()->first) report.final_position = r.position;
+  }
+  report.rows = static_cast<long>(rows.size());
+  WriteFileAtomic(request.out, csv);
+  return report;
 }
 
 int WorkerThreads(int requested) {

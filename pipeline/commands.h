@@ -74,6 +74,20 @@ struct EvaluateReport {
 };
 EvaluateReport RunEvaluate(const EvaluateRequest& request, const CommandIo& io);
 
+// mrloc crlb MEAS_DIR --out FILE [--smoothed]: the Cramér–Rao lower bound at the true poses
+// (evaluate/crlb.h), as k,robot,position,orientation and the 21 covariance columns.
+struct CrlbRequest {
+  std::filesystem::path meas_dir;
+  std::filesystem::path out;
+  bool smoothed = false;          // the smoothing bound instead of the filtering one
+  double known_prior_sigma = 1e-6;  // m, rad: an initial pose without a covariance
+};
+struct CrlbReport {
+  long rows = 0;
+  double final_position = 0;      // robot 1's (or the first robot's) bound at the last step, m
+};
+CrlbReport RunCrlb(const CrlbRequest& request, const CommandIo& io);
+
 // mrloc simulate --config FILE --trials N --out DIR [--seed S]
 struct SimulateRequest {
   std::filesystem::path config;

@@ -127,6 +127,24 @@ Command AddEvaluate(CLI::App& app) {
   }};
 }
 
+Command AddCrlb(CLI::App& app) {
+  auto s = std::make_shared<CrlbRequest>();
+  auto* c = app.add_subcommand(
+      "crlb", "The Cramér–Rao lower bound of a measurement set with covariances, at its true poses: each "
+              "robot's position and orientation bound per step (filtering: the measurements up to k).");
+  c->add_option("MEAS_DIR", s->meas_dir, "measurement set with truth.csv and covariances")->required();
+  c->add_option("--out", s->out, "CSV to write (k,robot,position,orientation,cov_*)")->required();
+  c->add_flag("--smoothed", s->smoothed, "the smoothing bound: every measurement, every node");
+  c->add_option("--known-prior-sigma", s->known_prior_sigma,
+                "m and rad: the prior of an initial pose without a covariance (default 1e-6)");
+  return {c, [s](const Cli& cli) {
+    const CrlbReport r = RunCrlb(*s, cli.io);
+    cli.info << "mrloc crlb: " << r.rows << " rows, first robot's last bound " << r.final_position << " m -> "
+             << s->out.string() << "\n";
+    return 0;
+  }};
+}
+
 Command AddSimulate(CLI::App& app) {
   struct State {
     SimulateRequest req;
@@ -391,7 +409,7 @@ int Main(int argc, char** argv) {
   bool quiet = false;
   app.add_flag("-q,--quiet", quiet, "no progress output");
   std::vector<Command> commands;
-  for (auto add : {AddEstimate, AddProject, AddEvaluate, AddSimulate, AddBatch, AddReproduce, AddDetect})
+  for (auto add : {AddEstimate, AddProject, AddEvaluate, AddCrlb, AddSimulate, AddBatch, AddReproduce, AddDetect})
     commands.push_back(add(app));
   CLI::App* c_cal = app.add_subcommand("calibrate", "Camera calibration: intrinsics from chessboard views, "
                                                     "or the overhead camera's pose from floor tags.");

@@ -28,7 +28,7 @@ mrloc_test(test_datasets LIBS mrloc::datasets opencv_imgproc opencv_calib3d
            datasets/test_fusion.cpp datasets/test_covariance_io.cpp)
 mrloc_test(test_evaluate LIBS mrloc::evaluate mrloc::datasets opencv_imgcodecs
            SOURCES evaluate/test_errors.cpp evaluate/test_bootstrap.cpp evaluate/test_plot.cpp
-           evaluate/test_tables.cpp evaluate/test_consistency.cpp)
+           evaluate/test_tables.cpp evaluate/test_consistency.cpp evaluate/test_crlb.cpp)
 mrloc_test(test_detect LIBS mrloc::detect mrloc::datasets
            SOURCES detect/test_apriltag.cpp detect/test_target_pose.cpp detect/test_overhead.cpp)
 mrloc_test(test_calib LIBS mrloc::calib mrloc::detect mrloc::datasets

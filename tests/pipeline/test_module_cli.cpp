@@ -245,3 +245,27 @@ TEST(EvaluateCli, WeightedEstimatesCarryCovariancesAndGetNees) {
 
 }  // namespace
 }  // namespace mrloc
+
+namespace mrloc {
+namespace {
+
+TEST(CrlbCli, WritesTheBoundPerStepAndNeedsCovariances) {
+  TempDir tmp;
+  SimOptions o;
+  o.robots = 2;
+  o.steps = 6;
+  WriteMeasurementSet(tmp / "set", Simulate(o, 3));
+  auto r = RunMrloc("crlb " + Q(tmp / "set") + " --out " + Q(tmp / "b.csv") + " -q");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string csv = ReadText(tmp / "b.csv");
+  EXPECT_EQ(csv.rfind("k,robot,position,orientation,cov_x_x,", 0), 0u);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 2 * 7);
+  // Without covariances there is no bound: one line, exit 2.
+  test::CopyDir(test::TestData("tiny"), tmp / "tiny");
+  r = RunMrloc("crlb " + Q(tmp / "tiny") + " --out " + Q(tmp / "t.csv"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("has none"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace mrloc
