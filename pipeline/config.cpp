@@ -17,7 +17,7 @@ namespace fs = std::filesystem;
 namespace {
 
 YAML::Node LoadConfig(const fs::path& file) {
-  std::set<std::string> sections = {"simulate", "study", "recorded_run"};
+  std::set<std::string> sections = {"simulate", "study", "recorded_run", "noise"};
   for (const EstimatorEntry& e : Estimators()) sections.emplace(e.name);
   return LoadYamlFile(file, sections);
 }
@@ -107,6 +107,13 @@ RecordedRunOptions LoadRecordedRunOptions(const fs::path& config) {
 std::string RecordedRunOptionsYaml(const RecordedRunOptions& options) {
   RecordedRunOptions copy = options;
   return Describe(copy, "recorded_run");
+}
+
+MrclamNoise LoadMrclamNoise(const fs::path& file) { return ReadOptions<MrclamNoise>(file, "noise"); }
+
+std::string MrclamNoiseYaml(const MrclamNoise& noise) {
+  MrclamNoise copy = noise;
+  return Describe(copy, "noise");
 }
 
 bool ConfigHasSection(const fs::path& config, const std::string& name) {

@@ -14,6 +14,8 @@
 #include "pipeline/config.h"
 #include "pipeline/calibrate_command.h"
 #include "pipeline/detect_command.h"
+#include "pipeline/noise_command.h"
+#include "pipeline/run.h"
 #include "pipeline/process.h"
 #include "datasets/adapters/mrclam.h"
 #include "pipeline/progress.h"
@@ -322,6 +324,22 @@ Command AddCalibrateOverhead(CLI::App& app) {
   }};
 }
 
+Command AddCalibrateNoise(CLI::App& app) {
+  auto s = std::make_shared<CalibrateNoiseRequest>();
+  auto* c = app.add_subcommand("noise", "Each stream's noise (odometry, robot and landmark ranges and bearings) "
+                                        "from a run with ground truth, by robust statistics (docs/mrclam.md).");
+  c->add_option("RUN_DIR", s->run_dir, "run directory with run.yaml and a ground-truth file")->required();
+  c->add_option("--out", s->out, "noise YAML to write (for mrloc import mrclam --noise)")->required();
+  return {c, [s](const Cli& cli) {
+    const CalibrateNoiseReport r = RunCalibrateNoise(*s, cli.io);
+    std::cout << r.table;
+    cli.info << "mrloc calibrate noise: " << r.odometry_steps << " odometry steps, " << r.robot_ranges + r.robot_bearings
+             << " robot and " << r.landmark_ranges + r.landmark_bearings << " landmark sightings -> " << s->out.string()
+             << "\n";
+    return 0;
+  }};
+}
+
 Command AddProcess(CLI::App& app) {
   struct State {
     ProcessRequest req;
@@ -375,7 +393,7 @@ Command AddTables(CLI::App& app) {
 
 Command AddImportMrclam(CLI::App& app) {
   struct State {
-    std::filesystem::path dir, out;
+    std::filesystem::path dir, out, noise_file;
     MrclamImportOptions options;
   };
   auto s = std::make_shared<State>();
@@ -388,7 +406,10 @@ Command AddImportMrclam(CLI::App& app) {
   c->add_option("--window", s->options.window, "also write windows/w_NNNN of this length, s (trials)")
       ->check(CLI::NonNegativeNumber);
   c->add_option("--tolerance", s->options.tolerance, "step association, s (default dt/2)");
+  c->add_option("--noise", s->noise_file, "noise YAML (mrloc calibrate noise): covariances for the sightings "
+                                          "and the odometry noise model");
   return {c, [s](const Cli& cli) {
+    if (!s->noise_file.empty()) s->options.noise = LoadMrclamNoise(s->noise_file);
     const MrclamImportReport r = ImportMrclam(s->dir, s->out, s->options);
     for (const auto& w : r.warnings) cli.info << "mrloc import mrclam: warning: " << w << "\n";
     cli.info << "mrloc import mrclam: " << r.robots << " robots, " << r.steps << " steps of " << s->options.dt << " s, "
@@ -416,6 +437,7 @@ int Main(int argc, char** argv) {
   c_cal->require_subcommand(1);
   commands.push_back(AddCalibrateIntrinsics(*c_cal));
   commands.push_back(AddCalibrateOverhead(*c_cal));
+  commands.push_back(AddCalibrateNoise(*c_cal));
   commands.push_back(AddProcess(app));
   commands.push_back(AddTables(app));
   CLI::App* c_import = app.add_subcommand("import", "Convert a public dataset into a run directory (docs/mrclam.md).");

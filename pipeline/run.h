@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "datasets/adapters/mrclam.h"
 #include "datasets/odometry/diff_drive.h"
 #include "estimate/common/fields.h"
 #include "datasets/sim/recorded_run.h"
@@ -105,5 +106,9 @@ RecordedRunOptions LoadRecordedRunOptions(const std::filesystem::path& config);
 std::string RecordedRunOptionsYaml(const RecordedRunOptions& options);
 // Whether `config` has a top-level section `name`.
 bool ConfigHasSection(const std::filesystem::path& config, const std::string& name);
+
+// Section "noise" of a noise file (mrloc calibrate noise, import mrclam --noise).
+MrclamNoise LoadMrclamNoise(const std::filesystem::path& file);
+std::string MrclamNoiseYaml(const MrclamNoise& noise);
 
 }  // namespace mrloc

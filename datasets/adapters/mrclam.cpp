@@ -9,6 +9,7 @@
 #include <map>
 #include <sstream>
 
+#include "datasets/io/covariance_io.h"
 #include "datasets/io/csv.h"
 #include "estimate/common/error.h"
 
@@ -78,7 +79,7 @@ bool HasTruth(const Track& tr, double t, double max_gap) {
 std::string Rel(const std::string& prefix, const std::string& path) { return prefix + path; }
 
 std::string RunYaml(const std::string& name, const std::string& prefix, double t0, int steps, double dt,
-                    double tolerance, const std::vector<int>& robots) {
+                    double tolerance, const std::vector<int>& robots, const MrclamNoise& noise) {
   std::ostringstream y;
   y << "# mrloc run imported from UTIAS MR.CLAM by mrloc import mrclam (docs/mrclam.md).\n"
     << "run:\n  name: " << name << "\n  dt: " << FormatDouble(dt) << "\n  t0: " << FormatDouble(t0)
@@ -88,15 +89,26 @@ std::string RunYaml(const std::string& name, const std::string& prefix, double t
     << Rel(prefix, "data/landmark_relative.csv") << "\n"
     << "ground_truth:\n  source: file\n  file: " << Rel(prefix, "data/ground_truth.csv") << "   # Vicon\n"
     << "robots:\n";
-  for (int r : robots)
+  for (int r : robots) {
     y << "  - id: " << r << "\n    odometry: " << Rel(prefix, "data/robots/" + std::to_string(r) + "/odometry.csv")
       << "\n    odometry_type: velocity   # the commanded (v, omega) of the iRobot Create\n";
+    if (noise.OdometryGiven())
+      y << "    k_wheel: " << FormatDouble(noise.k_wheel) << "   # calibrated (mrloc calibrate noise)\n    k_yaw: "
+        << FormatDouble(noise.k_yaw) << "\n    k_yaw_per_m: " << FormatDouble(noise.k_yaw_per_m) << "\n";
+  }
   return y.str();
 }
 
 }  // namespace
 
+void MrclamNoise::Validate() const {
+  for (double v : {k_wheel, k_yaw, k_yaw_per_m, robot_range_sigma, robot_bearing_sigma, landmark_range_sigma,
+                   landmark_bearing_sigma})
+    if (!(v >= 0) || !std::isfinite(v)) throw UsageError("noise: every value must be finite and >= 0");
+}
+
 void MrclamImportOptions::Validate() const {
+  noise.Validate();
   if (!(dt > 0)) throw UsageError("import mrclam: --dt must be > 0");
   if (!(window >= 0)) throw UsageError("import mrclam: --window must be >= 0");
   if (window > 0 && window < 2 * dt) throw UsageError("import mrclam: --window must be at least 2 dt");
@@ -230,14 +242,35 @@ void ReadSightings(const fs::path& dataset, int R, const std::map<int, int>& sub
 
 // A range-and-bearing sighting gives a distance row, a planar bearing row and, the two being
 // simultaneous, a position row: the three types on the same data. Landmark sightings likewise.
-std::string SightingRows(const std::vector<Sighting>& seen, const char* header) {
+// With σ_r, σ_b > 0 each row carries its covariance (formats.md §2.1): σ_r²; σ_b²·I₂ in the
+// bearing's tangent plane (the out-of-plane direction as uncertain as the in-plane one); and for
+// the position d·τ, σ_r² ττᵀ + d²σ_b² (I − ττᵀ).
+std::string SightingRows(const std::vector<Sighting>& seen, const char* header, double range_sigma,
+                         double bearing_sigma) {
+  const bool cov = range_sigma > 0 && bearing_sigma > 0;
   std::string csv = header;
+  if (cov) {
+    csv.pop_back();
+    for (const auto& c : CovarianceColumns()) csv += "," + c;
+    csv += "\n";
+  }
+  const double vr = range_sigma * range_sigma, vb = bearing_sigma * bearing_sigma;
+  auto cells = [&](const Covariance& S) {
+    if (!cov) return std::string();
+    std::string out;
+    CsvLineWriter w(&out);
+    w.Empty();  // the writer's first cell has no comma: start with one
+    AppendCovarianceCells(w, S);
+    return out;
+  };
   for (const Sighting& s : seen) {
     const std::string head = FormatDouble(s.t) + "," + std::to_string(s.i) + "," + std::to_string(s.j) + ",";
     const double c = std::cos(s.bearing), sn = std::sin(s.bearing);
-    csv += head + "distance,,,,,,,," + FormatDouble(s.range) + "\n";
-    csv += head + "bearing," + FormatDouble(c) + "," + FormatDouble(sn) + ",0,,,,,\n";
-    csv += head + "position," + FormatDouble(s.range * c) + "," + FormatDouble(s.range * sn) + ",0,,,,,\n";
+    const Vec3 tau(c, sn, 0);
+    const Mat3 P = vr * tau * tau.transpose() + s.range * s.range * vb * (Mat3::Identity() - tau * tau.transpose());
+    csv += head + "distance,,,,,,,," + FormatDouble(s.range) + cells(Covariance::Identity(1, 1) * vr) + "\n";
+    csv += head + "bearing," + FormatDouble(c) + "," + FormatDouble(sn) + ",0,,,,," + cells(Covariance::Identity(2, 2) * vb) + "\n";
+    csv += head + "position," + FormatDouble(s.range * c) + "," + FormatDouble(s.range * sn) + ",0,,,,," + cells(Covariance(P)) + "\n";
   }
   return csv;
 }
@@ -258,7 +291,7 @@ void WriteWindows(const fs::path& out, const std::vector<int>& with_truth, const
     if (robots.empty()) continue;
     char name[32];
     std::snprintf(name, sizeof name, "w_%04d", w);
-    WriteFileAtomic(out / "windows" / name / "run.yaml", RunYaml(name, "../../", t0, wsteps, o.dt, tol, robots));
+    WriteFileAtomic(out / "windows" / name / "run.yaml", RunYaml(name, "../../", t0, wsteps, o.dt, tol, robots, o.noise));
     ++rep.windows;
   }
 }
@@ -344,15 +377,17 @@ MrclamImportReport ImportMrclam(const fs::path& dataset, const fs::path& out, co
 
   std::vector<Sighting> robots_seen, landmarks_seen;
   ReadSightings(dataset, R, subject_of, landmarks, truth, o, &robots_seen, &landmarks_seen, rep);
-  WriteFileAtomic(out / "data" / "relative.csv", SightingRows(robots_seen, "t,observer,target,type,x,y,z,qw,qx,qy,qz,d\n"));
+  WriteFileAtomic(out / "data" / "relative.csv", SightingRows(robots_seen, "t,observer,target,type,x,y,z,qw,qx,qy,qz,d\n",
+                                                             o.noise.robot_range_sigma, o.noise.robot_bearing_sigma));
   // The landmarks' positions; their standard deviations (Landmark_Groundtruth.dat) are not used.
   std::string lm = "landmark,x,y,z\n";
   for (const auto& [id, v] : landmarks)
     lm += std::to_string(id) + "," + FormatDouble(v[0]) + "," + FormatDouble(v[1]) + ",0\n";
   WriteFileAtomic(out / "data" / "landmarks.csv", lm);
   WriteFileAtomic(out / "data" / "landmark_relative.csv",
-                  SightingRows(landmarks_seen, "t,observer,landmark,type,x,y,z,qw,qx,qy,qz,d\n"));
-  WriteFileAtomic(out / "run.yaml", RunYaml(out.filename().string(), "", t_start, rep.steps, o.dt, tol, with_truth));
+                  SightingRows(landmarks_seen, "t,observer,landmark,type,x,y,z,qw,qx,qy,qz,d\n",
+                               o.noise.landmark_range_sigma, o.noise.landmark_bearing_sigma));
+  WriteFileAtomic(out / "run.yaml", RunYaml(out.filename().string(), "", t_start, rep.steps, o.dt, tol, with_truth, o.noise));
   if (o.window > 0) WriteWindows(out, with_truth, truth, t_start, tol, o, rep);
   WriteFileAtomic(out / "import.yaml", ImportYaml(dataset, R, tol, o, rep));
   return rep;

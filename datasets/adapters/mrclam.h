@@ -8,7 +8,33 @@
 #include <string>
 #include <vector>
 
+#include "estimate/common/fields.h"
+
 namespace mrloc {
+
+// The noise of each stream (section `noise` of a noise file, written by `mrloc calibrate noise`):
+// the odometry noise model of run.yaml (docs/run-format.md) and the standard deviations of the
+// range/bearing sightings. A zero leaves that stream without covariances.
+struct MrclamNoise {
+  double k_wheel = 0;                 // m²/m: var(ds) = k_wheel·|ds| (velocity streams)
+  double k_yaw = 0;                   // rad²/rad: var(dθ) = k_yaw·|dθ| + k_yaw_per_m·|ds|
+  double k_yaw_per_m = 0;             // rad²/m
+  double robot_range_sigma = 0;       // m, robot → robot ranges
+  double robot_bearing_sigma = 0;     // rad, robot → robot bearings
+  double landmark_range_sigma = 0;    // m, robot → landmark ranges
+  double landmark_bearing_sigma = 0;  // rad, robot → landmark bearings
+  void Validate() const;              // every value >= 0 (UsageError)
+  bool OdometryGiven() const { return k_wheel > 0 && k_yaw > 0; }
+  void VisitFields(FieldVisitor& v) {
+    v("k_wheel", k_wheel);
+    v("k_yaw", k_yaw);
+    v("k_yaw_per_m", k_yaw_per_m);
+    v("robot_range_sigma", robot_range_sigma);
+    v("robot_bearing_sigma", robot_bearing_sigma);
+    v("landmark_range_sigma", landmark_range_sigma);
+    v("landmark_bearing_sigma", landmark_bearing_sigma);
+  }
+};
 
 struct MrclamImportOptions {
   double dt = 0.2;         // polling period of the run, s
@@ -19,6 +45,9 @@ struct MrclamImportOptions {
   // fraction of a file's rows, and more than 2, is an error: the file is then more likely
   // misread than faulty.
   double max_out_of_order = 0.01;
+  // --noise FILE: covariances for the sightings (the 21 columns of relative.csv and
+  // landmark_relative.csv) and the odometry noise model in run.yaml
+  MrclamNoise noise;
   void Validate() const;   // throws UsageError
 };
 

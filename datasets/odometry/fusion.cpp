@@ -5,6 +5,8 @@
 #include <limits>
 #include <map>
 
+#include <Eigen/Eigenvalues>
+
 #include "datasets/io/csv.h"
 #include "estimate/common/error.h"
 
@@ -19,6 +21,19 @@ const VisualOdometryRow* SpanningRow(const std::vector<VisualOdometryRow>& rows,
   for (; it != rows.end() && it->t0 <= ta + tol; ++it)
     if (std::abs(it->t1 - tb) <= tol) return &*it;
   return nullptr;
+}
+
+// The file keeps S's upper triangle. If that matrix is not safely positive definite (a velocity
+// stream standing still has zero noise in the model of diff_drive.h), its diagonal is raised so
+// that its smallest eigenvalue is 1e-10: known to 1e-5 m and rad, not exactly, so that it can be
+// whitened.
+Mat6 Regularized(const Mat6& S) {
+  Mat6 U = S.triangularView<Eigen::Upper>();
+  U = U.selfadjointView<Eigen::Upper>();
+  const double lambda_min = Eigen::SelfAdjointEigenSolver<Mat6>(U, Eigen::EigenvaluesOnly).eigenvalues()(0);
+  if (lambda_min >= 1e-10) return S;
+  U.diagonal().array() += 1e-10 - lambda_min;
+  return U;
 }
 
 }  // namespace
@@ -63,7 +78,7 @@ FusedOdometry FuseOdometry(const std::vector<OdometryStreams>& robots, const Ste
           FuseIncrement(&inc, v->z, v->var.asDiagonal());
           ++vo_used[r.robot];
         }
-      out.rows.push_back({k, r.robot, inc.ToSE3(), inc.TangentCovariance()});
+      out.rows.push_back({k, r.robot, inc.ToSE3(), Regularized(inc.TangentCovariance())});
     }
   for (const auto& [id, rows] : vo) {
     const long used = vo_used[id];

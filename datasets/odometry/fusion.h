@@ -28,7 +28,7 @@ struct FusedIncrement {
   int k = 0;       // the step the increment ends at, 1..K
   int robot = 0;
   SE3 T_prev_cur;  // T_{i(k-1) i(k)}
-  Mat6 cov;        // of ξ in T·Exp(ξ)
+  Mat6 cov;        // of ξ in T·Exp(ξ); a near-singular one is raised to eigenvalues >= 1e-10
 };
 
 struct FusedOdometry {

@@ -50,6 +50,16 @@ std::vector<Mat6> MarginalCovariances(const PoseGraphCost& cost, const std::vect
   NormalEquations ne(cost);
   ne.Build(x);
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt(ne.H());
+  if (ldlt.info() != Eigen::Success) {
+    // Information spanning more than double precision resolves (a known prior at 1e12 against
+    // weak directions): a ridge of 1e-12 of the largest diagonal entry keeps the factorization
+    // defined and changes no well-determined variance.
+    Eigen::SparseMatrix<double> A = ne.H();
+    double max_diag = 0;
+    for (int i = 0; i < A.rows(); ++i) max_diag = std::max(max_diag, A.coeff(i, i));
+    for (int i = 0; i < A.rows(); ++i) A.coeffRef(i, i) += 1e-12 * max_diag;
+    ldlt.compute(A);
+  }
   MRLOC_CHECK(ldlt.info() == Eigen::Success, "information matrix not positive definite");
   const long n = ne.H().rows();
   Eigen::MatrixXd E = Eigen::MatrixXd::Zero(n, 6 * static_cast<long>(vars.size()));

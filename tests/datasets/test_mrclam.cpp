@@ -8,6 +8,7 @@
 
 #include "common/test_util.h"
 #include "datasets/adapters/mrclam.h"
+#include "datasets/io/covariance_io.h"
 #include "datasets/io/csv.h"
 #include "datasets/io/measurement_io.h"
 
@@ -112,6 +113,44 @@ TEST(Mrclam, BadDatasets) {
   MrclamImportOptions bad;
   bad.window = 0.1;
   EXPECT_THROW(ImportMrclam(test::TestData("mrclam_excerpt"), tmp / "out", bad), UsageError);
+}
+
+}  // namespace
+}  // namespace mrloc
+
+namespace mrloc {
+namespace {
+
+// --noise: every sighting row carries its covariance (σ_r², σ_b²·I₂, and σ_r²ττᵀ + d²σ_b²(I − ττᵀ)
+// for the position), and run.yaml the odometry noise model.
+TEST(Mrclam, NoiseFileGivesCovariancesToEverySighting) {
+  test::TempDir tmp;
+  MrclamImportOptions o;
+  o.noise.k_wheel = 2e-4;
+  o.noise.k_yaw = 5e-3;
+  o.noise.robot_range_sigma = 0.1;
+  o.noise.robot_bearing_sigma = 0.01;
+  o.noise.landmark_range_sigma = 0.2;
+  o.noise.landmark_bearing_sigma = 0.02;
+  ImportMrclam(test::TestData("mrclam_excerpt"), tmp / "run", o);
+  CsvReader r(tmp / "run" / "data" / "relative.csv", {"t", "observer", "target", "type", "x", "y", "z", "qw", "qx", "qy", "qz", "d"});
+  ASSERT_TRUE(HasCovarianceColumns(r, 12));
+  int rows = 0;
+  while (r.Next()) {
+    const Measurement z = ReadMeasurementCells(r);
+    const Covariance S = ReadCovarianceCells(r, 12, TangentDim(TypeOf(z)));  // checked SPD
+    ++rows;
+    if (TypeOf(z) == MeasurementType::kDistance) { EXPECT_DOUBLE_EQ(S(0, 0), 0.01); }
+    if (TypeOf(z) == MeasurementType::kBearing) { EXPECT_DOUBLE_EQ(S(1, 1), 1e-4); }
+    if (const auto* p = std::get_if<PositionMeasurement>(&z)) {
+      const Vec3 tau = p->t_ij.normalized();
+      EXPECT_NEAR(tau.dot(Eigen::Matrix3d(S) * tau), 0.01, 1e-12);  // the range's variance along τ
+    }
+  }
+  EXPECT_GT(rows, 0);
+  const std::string run = test::ReadText(tmp / "run" / "run.yaml");
+  EXPECT_NE(run.find("k_wheel: 2e-04"), std::string::npos) << run;
+  EXPECT_NE(test::ReadText(tmp / "run" / "data" / "landmark_relative.csv").find("cov_x_x"), std::string::npos);
 }
 
 }  // namespace

@@ -1,0 +1,94 @@
+// mrloc calibrate noise (pipeline/noise_command.h): on a run whose streams carry noise of known
+// size, the robust estimates recover it; and import mrclam --noise carries it into covariances.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "common/test_util.h"
+#include "datasets/io/csv.h"
+#include "pipeline/noise_command.h"
+#include "pipeline/run.h"
+
+namespace mrloc {
+namespace {
+
+using test::TempDir;
+using test::WriteText;
+
+// Two robots on arcs (turn rate switching between 0.1 and 0.3 rad/s every 10 s), truth at 50 Hz,
+// odometry t,v,omega at 20 Hz with white noise σ_v, σ_w per sample, and robot 1's range and
+// bearing to robot 2 at 5 Hz with noise σ_r, σ_b.
+void MakeRun(const std::filesystem::path& dir, double sv, double sw, double sr, double sb) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> n(0, 1);
+  const double v = 0.5, T = 200;
+  auto w_at = [](double t) { return std::fmod(t, 20.0) < 10 ? 0.1 : 0.3; };
+  // Exact unicycle poses on a fine grid (1 ms), for truth and for the sightings.
+  std::vector<std::array<double, 3>> pose[3];
+  for (int r = 1; r <= 2; ++r) {
+    double x = 0, y = 3.0 * (r - 1), th = 0;
+    for (int i = 0; i <= static_cast<int>(T * 1000); ++i) {
+      pose[r].push_back({x, y, th});
+      const double w = w_at(i * 1e-3);
+      x += v * std::cos(th + 0.5 * w * 1e-3) * 1e-3;
+      y += v * std::sin(th + 0.5 * w * 1e-3) * 1e-3;
+      th += w * 1e-3;
+    }
+  }
+  auto at = [&](int r, double t) { return pose[r][static_cast<std::size_t>(std::lround(t * 1000))]; };
+  std::string truth = "t,robot,x,y,heading\n";
+  for (int i = 0; i * 0.02 <= T; ++i)
+    for (int r = 1; r <= 2; ++r) {
+      const auto p = at(r, i * 0.02);
+      truth += FormatDouble(i * 0.02) + "," + std::to_string(r) + "," + FormatDouble(p[0]) + "," + FormatDouble(p[1]) +
+               "," + FormatDouble(p[2]) + "\n";
+    }
+  WriteText(dir / "truth.csv", truth);
+  for (int r = 1; r <= 2; ++r) {
+    std::string odo = "t,v,omega\n";
+    for (int i = 0; i * 0.05 <= T; ++i)
+      odo += FormatDouble(i * 0.05) + "," + FormatDouble(v + sv * n(rng)) + "," + FormatDouble(w_at(i * 0.05) + sw * n(rng)) + "\n";
+    WriteText(dir / ("odo" + std::to_string(r) + ".csv"), odo);
+  }
+  std::string rel = "t,observer,target,type,x,y,z,qw,qx,qy,qz,d\n";
+  for (int i = 0; i * 0.2 <= T; ++i) {
+    const double t = i * 0.2;
+    const auto a = at(1, t), b = at(2, t);
+    const double dx = b[0] - a[0], dy = b[1] - a[1];
+    const double c = std::cos(a[2]), s = std::sin(a[2]);
+    const double bx = c * dx + s * dy, by = -s * dx + c * dy;
+    const double d = std::hypot(dx, dy) + sr * n(rng), bearing = std::atan2(by, bx) + sb * n(rng);
+    rel += FormatDouble(t) + ",1,2,distance,,,,,,,," + FormatDouble(d) + "\n";
+    rel += FormatDouble(t) + ",1,2,bearing," + FormatDouble(std::cos(bearing)) + "," + FormatDouble(std::sin(bearing)) + ",0,,,,,\n";
+  }
+  WriteText(dir / "relative.csv", rel);
+  WriteText(dir / "run.yaml",
+            "run:\n  dt: 0.2\n  t0: 0\n  relative: relative.csv\nground_truth:\n  source: file\n  file: truth.csv\n"
+            "robots:\n  - id: 1\n    odometry: odo1.csv\n    odometry_type: velocity\n"
+            "  - id: 2\n    odometry: odo2.csv\n    odometry_type: velocity\n");
+}
+
+TEST(CalibrateNoise, RecoversTheNoiseOfEveryStream) {
+  TempDir tmp;
+  const double sv = 0.1, sw = 0.05, sr = 0.1, sb = 0.01;
+  MakeRun(tmp.path(), sv, sw, sr, sb);
+  const CalibrateNoiseReport r = RunCalibrateNoise({tmp.path(), tmp / "noise.yaml"}, CommandIo{nullptr, false});
+  // Per 0.2 s step (4 held samples of 0.05 s): var(e_s) = 4·(0.05 σ_v)² over ds = 0.1 m, and
+  // var(e_θ) = 4·(0.05 σ_w)², all in k_yaw_per_m·ds (ds is constant, dθ is not).
+  const double ds = 0.1;
+  EXPECT_NEAR(r.noise.k_wheel / (4 * std::pow(0.05 * sv, 2) / ds), 1.0, 0.15);
+  const double var_theta = 4 * std::pow(0.05 * sw, 2);
+  EXPECT_NEAR((r.noise.k_yaw * 0.04 + r.noise.k_yaw_per_m * ds) / var_theta, 1.0, 0.2);
+  EXPECT_NEAR(r.noise.robot_range_sigma / sr, 1.0, 0.1);
+  EXPECT_NEAR(r.noise.robot_bearing_sigma / sb, 1.0, 0.1);
+  EXPECT_EQ(r.noise.landmark_range_sigma, 0);  // no landmark stream
+  EXPECT_GT(r.robot_ranges, 900);
+  // The file reads back as what was estimated.
+  const MrclamNoise back = LoadMrclamNoise(tmp / "noise.yaml");
+  EXPECT_EQ(back.k_wheel, r.noise.k_wheel);
+  EXPECT_EQ(back.robot_bearing_sigma, r.noise.robot_bearing_sigma);
+}
+
+}  // namespace
+}  // namespace mrloc
