@@ -1,6 +1,7 @@
 #include "pipeline/batch.h"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <iostream>
 #include <ostream>
@@ -13,6 +14,7 @@
 #include "estimate/graph/project.h"
 #include "evaluate/bootstrap.h"
 #include "evaluate/consistency.h"
+#include "evaluate/crlb.h"
 #include "evaluate/plot.h"
 #include "evaluate/tables.h"
 #include "pipeline/config.h"
@@ -43,7 +45,34 @@ MeasurementSet Variant(const fs::path& dir, const std::string& variant) {
 // Fig. 14 style: bias and std of the robot's position error against time, one line per group.
 // An estimator that ignores inter-robot rows (dr) gives the same curve on every variant: it is
 // drawn once, under its name (with landmarks it is another estimate, drawn per variant).
-void WriteBiasStdPlots(const BatchRequest& request, const std::vector<GroupStatistics>& groups) {
+// The filtering CRLB of robot `table_robot` per step (evaluate/crlb.h), as the RMS of the bounds of
+// the first kCrlbTrials trials whose sets carry truth and covariances on every row; empty when
+// none does. The bound depends on each trial's paths and measurements, hence the mean.
+constexpr std::size_t kCrlbTrials = 5;
+std::map<int, double> BatchCrlb(const BatchRequest& request, const std::string& variant) {
+  std::map<int, std::pair<double, int>> sum;
+  std::size_t used = 0;
+  for (std::size_t t = 0; t < request.trials.size() && used < kCrlbTrials; ++t) {
+    try {
+      const MeasurementSet set = Variant(request.trials[t], variant);
+      if (!set.truth || set.inter_robot.empty() || set.inter_robot[0].cov.size() == 0) continue;
+      for (const CrlbRow& r : Crlb(set, {}))
+        if (r.id.robot == request.table_robot) {
+          sum[r.id.k].first += r.position * r.position;
+          sum[r.id.k].second += 1;
+        }
+      ++used;
+    } catch (const InputError&) {
+      continue;  // a row without a covariance, or truth with gaps: no bound for this trial
+    }
+  }
+  std::map<int, double> out;
+  for (const auto& [k, s] : sum) out[k] = std::sqrt(s.first / s.second);
+  return out;
+}
+
+void WriteBiasStdPlots(const BatchRequest& request, const std::vector<GroupStatistics>& groups,
+                       const std::map<int, double>& crlb) {
   for (const std::string metric : {"bias", "std"}) {
     std::vector<PlotSeries> series;
     bool drawn_dr = false;
@@ -57,6 +86,15 @@ void WriteBiasStdPlots(const BatchRequest& request, const std::vector<GroupStati
         if (r.point.id.robot != request.table_robot) continue;
         ps.x.push_back(r.point.id.k);
         ps.y.push_back(metric == "bias" ? r.point.bias : r.point.std);
+      }
+      series.push_back(ps);
+    }
+    if (metric == "std" && !crlb.empty()) {
+      PlotSeries ps;
+      ps.label = "CRLB (filtering)";
+      for (const auto& [k, b] : crlb) {
+        ps.x.push_back(k);
+        ps.y.push_back(b);
       }
       series.push_back(ps);
     }
@@ -125,7 +163,16 @@ std::string AggregateBatch(const BatchRequest& request) {
   }
   WriteFileAtomic(request.out / "robots.csv", RobotsCsv(robots));
   WriteFileAtomic(request.out / "robots.md", RobotsMarkdown(robots, trials));
-  WriteBiasStdPlots(request, groups);
+  // The bound of the first variant whose sets carry covariances, drawn on std.png and in crlb.csv.
+  std::map<int, double> crlb;
+  for (const auto& v : request.variants)
+    if (crlb.empty() && v.find("landmarks") == std::string::npos) crlb = BatchCrlb(request, v);
+  if (!crlb.empty()) {
+    std::string csv = "k,robot,position\n";
+    for (const auto& [k, b] : crlb) csv += std::to_string(k) + "," + std::to_string(request.table_robot) + "," + FormatDouble(b) + "\n";
+    WriteFileAtomic(request.out / "crlb.csv", csv);
+  }
+  WriteBiasStdPlots(request, groups, crlb);
   return md;
 }
 

@@ -269,3 +269,33 @@ TEST(CrlbCli, WritesTheBoundPerStepAndNeedsCovariances) {
 
 }  // namespace
 }  // namespace mrloc
+
+namespace mrloc {
+namespace {
+
+// A batch of trials with covariances writes the filtering CRLB of the table robot (crlb.csv, and
+// a line on std.png); without covariances, none.
+TEST(BatchCli, CrlbOfTrialsWithCovariances) {
+  TempDir tmp;
+  SimOptions o;
+  o.robots = 2;
+  o.steps = 6;
+  for (int t = 0; t < 2; ++t) WriteMeasurementSet(tmp / ("t" + std::to_string(t)), Simulate(o, 10 + t));
+  auto r = RunMrloc("batch " + Q(tmp / "t0") + " " + Q(tmp / "t1") + " --out " + Q(tmp / "b") + " --estimators dr -q");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  CsvReader c(tmp / "b" / "crlb.csv", {"k", "robot", "position"});
+  std::vector<double> bound;
+  while (c.Next()) bound.push_back(c.Double(2));
+  ASSERT_EQ(bound.size(), 7u);  // steps 0..6 of robot 1
+  EXPECT_NEAR(bound[0], std::sqrt(3.0) * 1e-6, 1e-9);  // the known initial pose (known_prior_sigma)
+  for (double b : bound) EXPECT_GT(b, 0);
+  EXPECT_GT(bound[6], 100 * bound[0]);  // odometry noise accumulates
+  o.odom_rot_sigma = 0;  // a zero variance: the sim writes no covariances
+  WriteMeasurementSet(tmp / "n", Simulate(o, 3));
+  r = RunMrloc("batch " + Q(tmp / "n") + " --out " + Q(tmp / "bn") + " --estimators dr -q");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(tmp / "bn" / "crlb.csv"));
+}
+
+}  // namespace
+}  // namespace mrloc
