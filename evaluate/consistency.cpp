@@ -115,6 +115,12 @@ std::vector<NeesStatistics::Row> NeesStatistics::AverageOverSteps() const {
   return rows;
 }
 
+std::vector<NeesStatistics::Row> NeesStatistics::AllRows() const {
+  std::vector<Row> rows = Rows();
+  for (const Row& r : AverageOverSteps()) rows.push_back(r);
+  return rows;
+}
+
 std::string NeesCsv(const std::vector<NeesStatistics::Row>& rows, const std::string& prefix_header,
                     const std::string& prefix) {
   std::string csv = prefix_header + "k,robot,n,nees,nees_lo,nees_hi,position_nees,position_lo,position_hi\n";

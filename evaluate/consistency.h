@@ -39,6 +39,8 @@ class NeesStatistics {
   std::vector<Row> Rows() const;
   // Per robot, the mean over its steps and trials, with the bounds for that many samples.
   std::vector<Row> AverageOverSteps() const;
+  // Rows() then AverageOverSteps(): the rows of nees.csv.
+  std::vector<Row> AllRows() const;
   bool empty() const { return acc_.empty(); }
 
  private:

@@ -133,9 +133,7 @@ std::string AggregateBatch(const BatchRequest& request) {
       }
       groups.push_back({v, e, stats.Rows()});
       if (!nees.empty()) {
-        std::vector<NeesStatistics::Row> rows = nees.Rows();
-        for (const auto& r : nees.AverageOverSteps()) rows.push_back(r);
-        const std::string csv = NeesCsv(rows, "variant,estimator,", v + "," + e + ",");
+        const std::string csv = NeesCsv(nees.AllRows(), "variant,estimator,", v + "," + e + ",");
         nees_csv += nees_csv.empty() ? csv : csv.substr(csv.find('\n') + 1);
       }
       for (const auto& r : groups.back().rows) last_step = std::max(last_step, r.point.id.k);

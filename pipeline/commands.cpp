@@ -258,11 +258,7 @@ EvaluateReport RunEvaluate(const EvaluateRequest& request, const CommandIo& io) 
     w.Double(r.rot_mean).Double(r.rot_rms).End();
   }
   WriteFileAtomic(request.out / "summary.csv", summary);
-  if (!nees.empty()) {
-    std::vector<NeesStatistics::Row> nees_rows = nees.Rows();
-    for (const auto& r : nees.AverageOverSteps()) nees_rows.push_back(r);
-    WriteFileAtomic(request.out / "nees.csv", NeesCsv(nees_rows));
-  }
+  if (!nees.empty()) WriteFileAtomic(request.out / "nees.csv", NeesCsv(nees.AllRows()));
 
   const std::vector<int> steps = request.steps.empty() ? DefaultTableSteps(last_step) : request.steps;
   report.markdown = "Position error of `" + request.label + "` over " +

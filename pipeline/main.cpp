@@ -1,6 +1,8 @@
 // The `mrloc` binary: parses options into request structs (commands.h) and calls the library.
 // This is the only file that includes CLI11, and the only place that turns errors into an exit
 // code: 0 success, 2 bad usage or bad input (one line on stderr saying what and where), 1 other.
+// Over 400 lines: one short function per subcommand, kept in this one file because CLI11's
+// header is slow to compile and is included once (docs/architecture.md).
 #include <CLI/CLI.hpp>
 
 #include <functional>

@@ -122,11 +122,7 @@ CalibrateNoiseReport RunCalibrateNoise(const CalibrateNoiseRequest& req, const C
     throw InputError(run.dir / "run.yaml", 0, "calibrate noise needs ground truth from a file (ground_truth.source: file)");
   long duplicates = 0;
   const TruthSamples truth = ReadTruthSamples(run.Path(run.truth_file), &duplicates);
-  std::map<int, Vec3> map;
-  if (!run.landmarks.empty()) {
-    CsvReader r(run.Path(run.landmarks), {"landmark", "x", "y", "z"});
-    while (r.Next()) map[r.Int(0)] = Vec3(r.Double(1), r.Double(2), r.Double(3));
-  }
+  const std::map<int, Vec3> map = run.landmarks.empty() ? std::map<int, Vec3>() : ReadLandmarkMap(run.Path(run.landmarks));
   Residuals res;
   OdometryResiduals(run, truth, &res);
   SightingResiduals(run, truth, run.relative, false, map, &res.robot_range, &res.robot_bearing);

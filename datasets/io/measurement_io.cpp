@@ -227,7 +227,9 @@ std::vector<InterRobotRow> ReadInterRobot(const fs::path& path, const std::map<i
   return rows;
 }
 
-std::map<int, Vec3> ReadLandmarks(const fs::path& path) {
+}  // namespace
+
+std::map<int, Vec3> ReadLandmarkMap(const fs::path& path) {
   CsvReader r(path, Header(kLandmarksHeader));
   std::map<int, Vec3> landmarks;
   while (r.Next()) {
@@ -236,6 +238,8 @@ std::map<int, Vec3> ReadLandmarks(const fs::path& path) {
   }
   return landmarks;
 }
+
+namespace {
 
 std::vector<LandmarkRow> ReadInterLandmark(const fs::path& path, const std::map<int, SE3>& initial,
                                            const std::map<int, Vec3>& landmarks, int last_inter_time_step) {
@@ -298,7 +302,7 @@ MeasurementSet ReadMeasurementSet(const fs::path& dir) {
   const bool has_sightings = fs::exists(dir / "inter_landmark.csv", ec);
   if (has_sightings && !has_landmarks)
     throw InputError(dir / "landmarks.csv", 0, "missing: inter_landmark.csv needs the landmark positions");
-  if (has_landmarks) set.landmarks = ReadLandmarks(dir / "landmarks.csv");
+  if (has_landmarks) set.landmarks = ReadLandmarkMap(dir / "landmarks.csv");
   if (has_sightings) set.landmark_rows = ReadInterLandmark(dir / "inter_landmark.csv", set.initial, set.landmarks, K);
   if (fs::exists(dir / "truth.csv", ec)) set.truth = ReadPoses(dir / "truth.csv", &set.initial);
   if (fs::exists(dir / "meta.yaml", ec)) set.meta_yaml = ReadFileToString(dir / "meta.yaml");

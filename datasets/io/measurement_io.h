@@ -41,6 +41,9 @@ std::string FormatPoseTable(const PoseTable& poses, const CovarianceTable& cov =
 // "x,y,z,qw,qx,qy,qz" of T (round-trip digits, qw >= 0), no newline.
 std::string FormatPoseCells(const SE3& T);
 
+// landmarks.csv (landmark,x,y,z); a duplicate landmark is an InputError at its line.
+std::map<int, Vec3> ReadLandmarkMap(const std::filesystem::path& path);
+
 // The pose x,y,z,qw,qx,qy,qz in cells col..col+6 of the current row, with the readers' check of
 // the quaternion's norm.
 SE3 ReadPoseCells(const CsvReader& r, std::size_t col);

@@ -52,15 +52,17 @@ SolveSummary SolveLocalGraph(const LocalGraph& g, const LocalGraphOptions& optio
   graph.AddNode({g.robot, 0});
   std::vector<SE3> x{g.T_0i_prior};
   const bool weighted = options.Weighted();
-  auto prior_cov = [&](const Mat6& P) { return weighted ? Covariance(P) : Covariance(); };
-  graph.AddEdge({kGroundedNode, {g.robot, 0}, PoseMeasurement{g.T_0i_prior}, EdgeKind::kPrior, 0, Vec3::Zero(),
-                 prior_cov(g.prior_cov)});
+  // A prior edge carries its covariance only when weighted (the unweighted cost ignores it).
+  auto prior_edge = [&](int robot, const SE3& T, const Mat6& P) {
+    graph.AddEdge({kGroundedNode, {robot, 0}, PoseMeasurement{T}, EdgeKind::kPrior, 0, Vec3::Zero(),
+                   weighted ? Covariance(P) : Covariance()});
+  };
+  prior_edge(g.robot, g.T_0i_prior, g.prior_cov);
   for (const auto& [j, T_0j] : g.neighbour_prior) {
     MRLOC_CHECK(j != g.robot, "robot " << j << " is its own neighbour");
     MRLOC_CHECK(!weighted || g.neighbour_cov.count(j), "no covariance of robot " << j << "'s prior");
     graph.AddNode({j, 0});
-    graph.AddEdge({kGroundedNode, {j, 0}, PoseMeasurement{T_0j}, EdgeKind::kPrior, 0, Vec3::Zero(),
-                   weighted ? prior_cov(g.neighbour_cov.at(j)) : Covariance()});
+    prior_edge(j, T_0j, weighted ? g.neighbour_cov.at(j) : Mat6::Zero());
     x.push_back(T_0j);
   }
   for (const InterRobotRow& r : g.edges) {

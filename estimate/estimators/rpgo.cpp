@@ -34,13 +34,18 @@ LevenbergMarquardtOptions RpgoOptions::Lm() const {
   return o;
 }
 
-SolveSummary SolveGraph(const MeasurementGraph& graph, std::vector<SE3>* values,
-                        const RpgoOptions& options) {
-  MRLOC_CHECK(values->size() == graph.nodes().size(), "values not aligned with the graph");
-  const GraphCost g = BuildCost(graph, options.Cost());
+namespace {
+
+// The values of g's variables, taken from values aligned with the graph's nodes.
+std::vector<SE3> VariablesOf(const GraphCost& g, const std::vector<SE3>& values) {
   std::vector<SE3> x(g.cost.num_nodes());
   for (std::size_t u = 0; u < g.variable.size(); ++u)
-    if (g.variable[u] != kGroundedIndex) x[g.variable[u]] = (*values)[u];
+    if (g.variable[u] != kGroundedIndex) x[g.variable[u]] = values[u];
+  return x;
+}
+
+SolveSummary SolveCost(const GraphCost& g, std::vector<SE3>* values, const RpgoOptions& options) {
+  std::vector<SE3> x = VariablesOf(g, *values);
   const SolveSummary s = options.solver == RpgoSolver::kGradientDescent
                              ? MinimizeGradientDescent(g.cost, &x, options.Gd())
                              : MinimizeLevenbergMarquardt(g.cost, &x, options.Lm());
@@ -49,14 +54,18 @@ SolveSummary SolveGraph(const MeasurementGraph& graph, std::vector<SE3>* values,
   return s;
 }
 
-std::map<int, Mat6> Rpgo::Covariances(int k) const {
-  const GraphCost g = BuildCost(graph_, options_.Cost());
-  std::vector<SE3> x(g.cost.num_nodes());
-  for (std::size_t u = 0; u < g.variable.size(); ++u)
-    if (g.variable[u] != kGroundedIndex) x[g.variable[u]] = values_[u];
+}  // namespace
+
+SolveSummary SolveGraph(const MeasurementGraph& graph, std::vector<SE3>* values,
+                        const RpgoOptions& options) {
+  MRLOC_CHECK(values->size() == graph.nodes().size(), "values not aligned with the graph");
+  return SolveCost(BuildCost(graph, options.Cost()), values, options);
+}
+
+std::map<int, Mat6> Rpgo::Covariances(const GraphCost& g, int k) const {
   std::vector<int> vars;
   for (const auto& [robot, T] : initial_) vars.push_back(g.variable[graph_.IndexOf({robot, k})]);
-  const std::vector<Mat6> P = MarginalCovariances(g.cost, x, vars);
+  const std::vector<Mat6> P = MarginalCovariances(g.cost, VariablesOf(g, values_), vars);
   std::map<int, Mat6> out;
   std::size_t i = 0;
   for (const auto& [robot, T] : initial_) out[robot] = P[i++];
@@ -93,11 +102,12 @@ StepOutput Rpgo::Step(const StepInput& in) {
     const PoseId id = graph_.nodes()[u];
     values_[u] = id.robot == 0 ? SE3::Identity() : warm.at(id.robot);
   }
-  out.solves.push_back(SolveGraph(graph_, &values_, options_));
+  const GraphCost cost = BuildCost(graph_, options_.Cost());  // once: the solve and the covariances
+  out.solves.push_back(SolveCost(cost, &values_, options_));
   for (const auto& [robot, T] : initial_) {
     out.T_0i[robot] = values_[graph_.IndexOf({robot, in.k})];
   }
-  if (options_.weighting == Weighting::kCovariance) out.cov = Covariances(in.k);
+  if (options_.weighting == Weighting::kCovariance) out.cov = Covariances(cost, in.k);
   return out;
 }
 

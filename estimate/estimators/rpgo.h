@@ -86,8 +86,8 @@ class Rpgo final : public RegisteredEstimator<Rpgo> {
   const std::vector<SE3>& values() const { return values_; }
 
  private:
-  // Each robot's marginal covariance at step k (linearization.h MarginalCovariances).
-  std::map<int, Mat6> Covariances(int k) const;
+  // Each robot's marginal covariance at step k in the cost of G(k) (linearization.h).
+  std::map<int, Mat6> Covariances(const GraphCost& cost, int k) const;
   RpgoOptions options_;
   std::map<int, SE3> initial_;
   std::map<int, Mat6> initial_cov_;

@@ -43,10 +43,8 @@ void ReadStageRows(const ProcessContext& c, int K, MeasurementSet* set) {
 // observer, other, z, cov)` takes a row of a robot of the run and
 // returns false when `other` is not in the run. Rows of another time span are only counted.
 template <class Each>
-void ReadTimedRows(const ProcessContext& c, const std::string& rel, const char* other_column, int K,
-                   std::vector<std::string>& warnings, const Each& each) {
-  std::set<int> ids;
-  for (const auto& rc : c.run.robots) ids.insert(rc.id);
+void ReadTimedRows(const ProcessContext& c, const std::set<int>& ids, const std::string& rel, const char* other_column,
+                   int K, std::vector<std::string>& warnings, const Each& each) {
   const fs::path file = c.run.Path(rel);
   CsvReader r(file, {"t", "observer", other_column, "type", "x", "y", "z", "qw", "qx", "qy", "qz", "d"});
   const bool with_cov = HasCovarianceColumns(r, 12);
@@ -80,7 +78,7 @@ void ReadPrecomputed(const ProcessContext& c, int K, MeasurementSet* set, std::v
   std::set<int> ids;
   for (const auto& rc : run.robots) ids.insert(rc.id);
   if (!run.relative.empty()) {
-    ReadTimedRows(c, run.relative, "target", K, warnings,
+    ReadTimedRows(c, ids, run.relative, "target", K, warnings,
                   [&](const CsvReader& r, int k, int i, int j, const Measurement& z, const Covariance& cov) {
                     if (!ids.count(j)) return false;
                     if (i == j) throw InputError(r.path(), r.line(), "observer and target are the same robot");
@@ -88,14 +86,9 @@ void ReadPrecomputed(const ProcessContext& c, int K, MeasurementSet* set, std::v
                     return true;
                   });
   }
-  if (!run.landmarks.empty()) {
-    CsvReader r(run.Path(run.landmarks), {"landmark", "x", "y", "z"});
-    while (r.Next())
-      if (!set->landmarks.emplace(r.Int(0), Vec3(r.Double(1), r.Double(2), r.Double(3))).second)
-        throw InputError(run.Path(run.landmarks), r.line(), "duplicate landmark " + std::to_string(r.Int(0)));
-  }
+  if (!run.landmarks.empty()) set->landmarks = ReadLandmarkMap(run.Path(run.landmarks));
   if (!run.landmark_relative.empty()) {
-    ReadTimedRows(c, run.landmark_relative, "landmark", K, warnings,
+    ReadTimedRows(c, ids, run.landmark_relative, "landmark", K, warnings,
                   [&](const CsvReader& r, int k, int i, int l, const Measurement& z, const Covariance& cov) {
                     const auto it = set->landmarks.find(l);
                     if (it == set->landmarks.end()) return false;
