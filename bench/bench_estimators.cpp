@@ -1,6 +1,7 @@
 // Issue targets for the estimators: the mean time of one D-RPGO local solve (Algorithm 1 on
 // G_i(k)) with 1–4 neighbours, and of one `rpgo` step (a warm-started re-solve of G(k)) at
-// k = 50, 100 and 200, on the simple simulator's 5-robot loops with pose measurements.
+// k = 50, 100 and 200, unit-weighted and weighted, on the simple simulator's 5-robot loops with
+// pose measurements.
 #include <benchmark/benchmark.h>
 
 #include <random>
@@ -52,13 +53,17 @@ void BM_DrpgoLocalSolve(benchmark::State& state) {
 }
 BENCHMARK(BM_DrpgoLocalSolve)->DenseRange(1, 4)->Unit(benchmark::kMicrosecond);
 
+// Arg 1: 0 the paper's unit weights, 1 weighting: covariance (the simulator's covariances; LM
+// without the exact-Hessian fallback, levenberg_marquardt.h).
 void BM_RpgoStep(benchmark::State& state) {
   const int k = static_cast<int>(state.range(0));
   SimOptions o;
   o.steps = k;
   const MeasurementSet set = Simulate(o, 1);
   const auto steps = set.RowsByStep();
-  Rpgo before;
+  RpgoOptions ro;
+  if (state.range(1) == 1) ro.weighting = Weighting::kCovariance;
+  Rpgo before(ro);
   before.Reset({set.initial, set.initial_cov});
   for (int s = 0; s < k; ++s) before.Step({s, steps[s]});
   long iterations = 0, runs = 0;
@@ -73,7 +78,7 @@ void BM_RpgoStep(benchmark::State& state) {
   state.counters["nodes"] = 5.0 * (k + 1);
   state.counters["lm_iterations"] = static_cast<double>(iterations) / static_cast<double>(runs);
 }
-BENCHMARK(BM_RpgoStep)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RpgoStep)->ArgsProduct({{50, 100, 200}, {0, 1}})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace mrloc

@@ -6,6 +6,7 @@
 #include <array>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -65,6 +66,21 @@ std::vector<SummaryRow> ReadBatchSummary(const fs::path& path, const std::string
   return rows;
 }
 
+// Batch's crlb.csv (k,robot,position; docs/formats.md §6) as a std-plot series; none when the
+// batch wrote no bound (its trials carry no covariances).
+std::optional<PlotSeries> ReadBatchCrlb(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return std::nullopt;
+  CsvReader r(path, {"k", "robot", "position"});
+  PlotSeries s;
+  s.label = "CRLB (filtering)";
+  while (r.Next()) {
+    s.x.push_back(r.Int(0));
+    s.y.push_back(r.Double(2));
+  }
+  return s;
+}
+
 std::string Cell(double v) { return std::isfinite(v) ? FormatDouble(v) : ""; }
 
 }  // namespace
@@ -82,6 +98,7 @@ ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& i
   std::vector<std::string> values = study.values;
   if (values.empty()) values.push_back("");
   std::vector<SummaryRow> all;
+  std::vector<PlotSeries> crlb;  // per sweep value, when its trials carry covariances
   std::ostringstream sims;
   for (const std::string& value : values) {
     std::vector<std::pair<std::string, std::string>> overrides;
@@ -121,6 +138,10 @@ ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& i
     }
     const auto rows = ReadBatchSummary(batch.out / "summary.csv", value);
     all.insert(all.end(), rows.begin(), rows.end());
+    if (auto bound = ReadBatchCrlb(batch.out / "crlb.csv")) {
+      bound->label = (label.empty() ? "" : label + " ") + bound->label;
+      crlb.push_back(std::move(*bound));
+    }
   }
 
   // Combined summary.
@@ -164,6 +185,7 @@ ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& i
       const auto& c = curves[label];
       series.push_back({label, c.first, c.second[metric.at(m).first]});
     }
+    if (m == "std") series.insert(series.end(), crlb.begin(), crlb.end());
     WriteLinePlot(report.out / (m + ".png"), series,
                   {study.title + " - robot " + std::to_string(study.robot) + ", " + std::to_string(study.trials) +
                        " trials",

@@ -78,6 +78,7 @@ SolveSummary SolveLocalGraph(const LocalGraph& g, const LocalGraphOptions& optio
                   (options.local_solver == LocalSolver::kAuto && weighted);
   LevenbergMarquardtOptions lmo;
   lmo.epsilon = options.descent.epsilon;
+  lmo.exact_hessian_fallback = options.weighting == Weighting::kUnit;  // levenberg_marquardt.h
   SolveSummary s = lm ? MinimizeLevenbergMarquardt(cost.cost, &x, lmo) : MinimizeGradientDescent(cost.cost, &x, options.descent);
   s.robot = g.robot;
   *T_0i = x[0];

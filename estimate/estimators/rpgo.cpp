@@ -30,6 +30,7 @@ LevenbergMarquardtOptions RpgoOptions::Lm() const {
   LevenbergMarquardtOptions o;
   o.epsilon = epsilon;
   o.initial_lambda = initial_lambda;
+  o.exact_hessian_fallback = weighting == Weighting::kUnit;  // levenberg_marquardt.h
   if (max_iterations > 0) o.max_iterations = max_iterations;
   return o;
 }

@@ -60,19 +60,17 @@ void AngleBearingResidual(const Vec3& tau_hat, const SE3& x_u, const SE3& x_v, b
   out->J_v.topRows<2>() = D * Jv.topRows<3>();
 }
 
-// r ← W r, J ← W J.
+// r ← W r, J ← W J, with W padded to 6×6: fixed-size products, no allocation in the inner loop.
 void Whiten(const Covariance& W, bool jac, EdgeResidual* out) {
   MRLOC_CHECK(W.cols() == out->dim && W.rows() <= 6, "whitening " << W.rows() << "x" << W.cols() << " for a residual of " << out->dim);
   const int d = out->dim, m = static_cast<int>(W.rows());
-  const Eigen::VectorXd r = W * out->r.head(d);
-  out->r.setZero();
-  out->r.head(m) = r;
-  if (jac) {
-    const Eigen::MatrixXd Ju = W * out->J_u.topRows(d), Jv = W * out->J_v.topRows(d);
-    out->J_u.setZero();
-    out->J_v.setZero();
-    out->J_u.topRows(m) = Ju;
-    out->J_v.topRows(m) = Jv;
+  Mat66 W6 = Mat66::Zero();
+  W6.topLeftCorner(m, d) = W;
+  out->r.tail(6 - d).setZero();  // unused entries: zero, so that they cannot reach W r
+  out->r = (W6 * out->r).eval();
+  if (jac) {  // rows d..5 of J are zero (EvaluateEdge)
+    out->J_u = (W6 * out->J_u).eval();
+    out->J_v = (W6 * out->J_v).eval();
   }
   out->dim = m;
 }

@@ -90,7 +90,7 @@ SolveSummary MinimizeLevenbergMarquardt(const PoseGraphCost& cost, std::vector<S
       f = ne.Build(*x, exact);
       ++s.iterations;
       slow_steps = ne.g().norm() > 0.5 * gnorm ? slow_steps + 1 : 0;
-      if (!exact && slow_steps >= 2) {
+      if (o.exact_hessian_fallback && !exact && slow_steps >= 2) {
         exact = true;
         f = ne.Build(*x, exact);
       }

@@ -21,6 +21,11 @@ struct LevenbergMarquardtOptions {
   double epsilon = 1e-9;          // stop when ‖grad f‖ ≤ ε (paper's metric)
   int max_iterations = 200;       // stop after this many linear solves
   double initial_lambda = 1e-4;   // initial damping λ, relative to diag(JᵀJ)
+  // Switch from JᵀJ to the exact Hessian when Gauss–Newton stalls, for large-residual graphs.
+  // Whitened residuals are O(1) at the optimum, so JᵀJ is the Fisher information there and the
+  // switch (each edge's Hessian by differences, 48 evaluations) only costs: weighted callers
+  // turn it off. Not a config key: the caller's weighting decides it.
+  bool exact_hessian_fallback = true;
 
   void Validate() const;
   void VisitFields(FieldVisitor& v) {

@@ -21,6 +21,10 @@ TEST(Reproduce, TinyStudyEndToEndAndResumable) {
     EXPECT_TRUE(fs::exists(tmp / "out" / f)) << f;
   }
   EXPECT_FALSE(fs::exists(tmp / "out/std.png"));  // not asked for
+  // The simulator writes covariances, so the two-robot batch has a bound for the std plot; one
+  // robot has no inter-robot row and no bound.
+  EXPECT_TRUE(fs::exists(tmp / "out/robots=2/batch/crlb.csv"));
+  EXPECT_FALSE(fs::exists(tmp / "out/robots=1/batch/crlb.csv"));
   // summary.csv: 2 sweep values × 2 estimators × 11 steps × robots (1, then 2).
   CsvReader s(tmp / "out/summary.csv", {"robots", "variant", "estimator", "k", "robot", "n"});
   int rows = 0;
