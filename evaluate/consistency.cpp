@@ -103,15 +103,27 @@ std::vector<NeesStatistics::Row> NeesStatistics::Rows() const {
 }
 
 std::vector<NeesStatistics::Row> NeesStatistics::AverageOverSteps() const {
-  std::map<int, Acc> per_robot;
+  struct Mean {
+    long steps = 0, trials = 0;  // trials: the fewest of any step
+    double pose = 0, position = 0;
+  };
+  std::map<int, Mean> per_robot;
   for (const auto& [id, a] : acc_) {
-    Acc& r = per_robot[id.robot];
-    r.n += a.n;
-    r.pose += a.pose;
-    r.position += a.position;
+    Mean& m = per_robot[id.robot];
+    m.trials = m.steps == 0 ? a.n : std::min(m.trials, a.n);
+    ++m.steps;
+    m.pose += a.pose / static_cast<double>(a.n);
+    m.position += a.position / static_cast<double>(a.n);
   }
   std::vector<Row> rows;
-  for (const auto& [robot, a] : per_robot) rows.push_back(Bounded(PoseId{robot, -1}, a.n, a.pose, a.position));
+  for (const auto& [robot, m] : per_robot) {
+    // The bounds of one step's mean over `trials`: the steps of a trial share its noise, so the
+    // mean over steps is no better resolved than one step (conservative).
+    Row r = Bounded(PoseId{robot, -1}, m.trials, 0, 0);
+    r.pose = m.pose / static_cast<double>(m.steps);
+    r.position = m.position / static_cast<double>(m.steps);
+    rows.push_back(r);
+  }
   return rows;
 }
 

@@ -37,7 +37,8 @@ class NeesStatistics {
     double pose_lo = 0, pose_hi = 0, position_lo = 0, position_hi = 0;  // 95 % χ² bounds
   };
   std::vector<Row> Rows() const;
-  // Per robot, the mean over its steps and trials, with the bounds for that many samples.
+  // Per robot, the mean over its steps of the per-step means, with the bounds for the fewest
+  // trials of any step (not for steps × trials samples: a trial's steps are correlated).
   std::vector<Row> AverageOverSteps() const;
   // Rows() then AverageOverSteps(): the rows of nees.csv.
   std::vector<Row> AllRows() const;

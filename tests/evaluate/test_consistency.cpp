@@ -62,11 +62,16 @@ TEST(Nees, ErrorsDrawnFromTheCovarianceAreConsistentAndOverconfidenceIsNot) {
   for (const auto& r : over.Rows()) EXPECT_GT(r.pose, r.pose_hi);
   const auto avg = good.AverageOverSteps();
   ASSERT_EQ(avg.size(), 1u);
-  EXPECT_EQ(avg[0].n, 3 * trials);
-  EXPECT_LT(avg[0].pose_hi - avg[0].pose_lo, good.Rows()[0].pose_hi - good.Rows()[0].pose_lo);
+  EXPECT_EQ(avg[0].n, trials);  // the bounds of one step's trials
+  EXPECT_DOUBLE_EQ(avg[0].pose_hi, good.Rows()[0].pose_hi);
+  double mean = 0;  // the mean of the three steps' means
+  for (const auto& r : good.Rows()) mean += r.pose / 3;
+  EXPECT_NEAR(avg[0].pose, mean, 1e-12);
+  EXPECT_GT(avg[0].pose, avg[0].pose_lo);
+  EXPECT_LT(avg[0].pose, avg[0].pose_hi);
   const std::string csv = NeesCsv(avg, "variant,", "pose,");
   EXPECT_EQ(csv.rfind("variant,k,robot,n,nees", 0), 0u) << csv;
-  EXPECT_NE(csv.find("\npose,all,1,1200,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\npose,all,1,400,"), std::string::npos) << csv;
 }
 
 }  // namespace

@@ -130,8 +130,8 @@ TEST(Crlb, WeightedRpgoMeetsTheBoundAtLowNoiseAndIsConsistent) {
   ASSERT_GT(crlb, 0);
   EXPECT_NEAR(std_at_k / crlb, 1.0, 0.10) << "std " << std_at_k << " CRLB " << crlb;
   for (const auto& r : nees.AverageOverSteps()) {
-    EXPECT_GT(r.pose, 0.9 * r.pose_lo) << r.id.robot;
-    EXPECT_LT(r.pose, 1.1 * r.pose_hi) << r.id.robot;
+    EXPECT_GT(r.pose, r.pose_lo) << r.id.robot;  // inside the χ² bounds for the 80 trials
+    EXPECT_LT(r.pose, r.pose_hi) << r.id.robot;
   }
 }
 
