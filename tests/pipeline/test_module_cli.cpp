@@ -233,7 +233,7 @@ TEST(EvaluateCli, WeightedEstimatesCarryCovariancesAndGetNees) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string nees = ReadText(tmp / "ev" / "nees.csv");
   EXPECT_EQ(nees.rfind("k,robot,n,nees,nees_lo,nees_hi,", 0), 0u) << nees;
-  EXPECT_NE(nees.find("\nall,1,9,"), std::string::npos) << nees;
+  EXPECT_NE(nees.find("\nall,1,1,"), std::string::npos) << nees;  // one trial: the bounds of one step
   // Unweighted estimates have no covariance, and evaluate writes no nees.csv.
   r = RunMrloc("estimate " + Q(tmp / "set") + " --estimator rpgo --out " + Q(tmp / "u.csv") + " -q");
   ASSERT_EQ(r.exit_code, 0) << r.err;
