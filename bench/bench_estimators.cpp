@@ -1,5 +1,6 @@
 // Issue targets for the estimators: the mean time of one D-RPGO local solve (Algorithm 1 on
-// G_i(k)) with 1–4 neighbours, and of one `rpgo` step (a warm-started re-solve of G(k)) at
+// G_i(k)) and one D-EPGO local solve (EPGO's LM) on identical G_i(k) with 1–4 neighbours, one
+// `epgo` step at k = 50, 100, 200, and of one `rpgo` step (a warm-started re-solve of G(k)) at
 // k = 50, 100 and 200, unit-weighted and weighted, on the simple simulator's 5-robot loops with
 // pose measurements.
 #include <benchmark/benchmark.h>
@@ -8,6 +9,10 @@
 
 #include "datasets/sim/simulator.h"
 #include "estimate/estimators/drpgo.h"
+#include "estimate/estimators/epgo.h"
+#include "estimate/graph/epgo_cost.h"
+#include "estimate/graph/graph.h"
+#include "estimate/solvers/epgo_levenberg_marquardt.h"
 #include "estimate/estimators/rpgo.h"
 #include "estimate/graph/cost.h"
 
@@ -15,8 +20,9 @@ namespace mrloc {
 namespace {
 
 // G_i(k) for robot i with N neighbours, as DrpgoAgent::Solve builds it: a pose prior per node
-// and one pose measurement i → j per neighbour, all with the default simulator's noise.
-PoseGraphCost LocalGraph(int neighbours, std::vector<SE3>* x, std::uint64_t seed) {
+// and one pose measurement i → j per neighbour, all with the default simulator's noise. The
+// start values (the priors) go to *x, in variable order.
+MeasurementGraph LocalGraphOf(int neighbours, std::vector<SE3>* x, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> n(0, 0.05);
   auto noise = [&] { return (Vec6() << n(rng), n(rng), n(rng), n(rng), n(rng), n(rng)).finished(); };
@@ -24,23 +30,26 @@ PoseGraphCost LocalGraph(int neighbours, std::vector<SE3>* x, std::uint64_t seed
   for (int j = 1; j <= neighbours; ++j) {
     truth.emplace_back(SO3::Exp(Vec3(0, 0, 0.7 * j)), Vec3(2.0 * j, std::sin(j), 0.3 * j));
   }
-  std::vector<CostEdge> edges;
+  MeasurementGraph g;
+  g.AddNode(kGroundedNode);
   x->clear();
   for (int v = 0; v <= neighbours; ++v) {
+    g.AddNode({v + 1, 0});
     x->push_back(Retract(truth[v], noise()));  // the prior T̂_0j(k), also the start
-    edges.push_back({kGroundedIndex, v, PoseMeasurement{x->back()}});
+    g.AddEdge({kGroundedNode, {v + 1, 0}, PoseMeasurement{x->back()}, EdgeKind::kPrior});
   }
   for (int j = 1; j <= neighbours; ++j) {
-    edges.push_back({0, j, PoseMeasurement{Retract(truth[0].Inverse() * truth[j], noise())}});
+    g.AddEdge({{1, 0}, {j + 1, 0}, PoseMeasurement{Retract(truth[0].Inverse() * truth[j], noise())}});
   }
-  return PoseGraphCost(neighbours + 1, edges);
+  return g;
 }
 
+// Algorithm 1 (drpgo) on G_i(k).
 void BM_DrpgoLocalSolve(benchmark::State& state) {
   const int neighbours = static_cast<int>(state.range(0));
   std::vector<std::vector<SE3>> starts(16);
   std::vector<PoseGraphCost> costs;
-  for (int s = 0; s < 16; ++s) costs.push_back(LocalGraph(neighbours, &starts[s], s));
+  for (int s = 0; s < 16; ++s) costs.push_back(BuildCost(LocalGraphOf(neighbours, &starts[s], s)).cost);
   const GradientDescentOptions options = DrpgoOptions{}.descent;
   long iterations = 0, solves = 0;
   for (auto _ : state) {
@@ -52,6 +61,28 @@ void BM_DrpgoLocalSolve(benchmark::State& state) {
   state.counters["alg1_iterations"] = static_cast<double>(iterations) / static_cast<double>(solves);
 }
 BENCHMARK(BM_DrpgoLocalSolve)->DenseRange(1, 4)->Unit(benchmark::kMicrosecond);
+
+// EPGO's Levenberg–Marquardt (depgo) on the same G_i(k): the paper's "comparable" time.
+void BM_DepgoLocalSolve(benchmark::State& state) {
+  const int neighbours = static_cast<int>(state.range(0));
+  std::vector<std::vector<QuatPose>> starts(16);
+  std::vector<EpgoCost> costs;
+  for (int s = 0; s < 16; ++s) {
+    std::vector<SE3> x;
+    costs.push_back(BuildEpgoCost(LocalGraphOf(neighbours, &x, s), {}).cost);
+    for (const SE3& T : x) starts[s].push_back(QuatPose::FromSE3(T));
+  }
+  long iterations = 0, solves = 0;
+  for (auto _ : state) {
+    const int s = static_cast<int>(solves++ % 16);
+    std::vector<QuatPose> x = starts[s];
+    EpgoCost cost = costs[s];
+    iterations += MinimizeEpgo(&cost, &x, {}).iterations;
+    benchmark::DoNotOptimize(x);
+  }
+  state.counters["lm_iterations"] = static_cast<double>(iterations) / static_cast<double>(solves);
+}
+BENCHMARK(BM_DepgoLocalSolve)->DenseRange(1, 4)->Unit(benchmark::kMicrosecond);
 
 // Arg 1: 0 the paper's unit weights, 1 weighting: covariance (the simulator's covariances; LM
 // without the exact-Hessian fallback, levenberg_marquardt.h).
@@ -79,6 +110,30 @@ void BM_RpgoStep(benchmark::State& state) {
   state.counters["lm_iterations"] = static_cast<double>(iterations) / static_cast<double>(runs);
 }
 BENCHMARK(BM_RpgoStep)->ArgsProduct({{50, 100, 200}, {0, 1}})->Unit(benchmark::kMillisecond);
+
+// One epgo step (a warm-started re-solve of G(k) with EPGO), as BM_RpgoStep's unit-weighted case.
+void BM_EpgoStep(benchmark::State& state) {
+  const int k = static_cast<int>(state.range(0));
+  SimOptions o;
+  o.steps = k;
+  const MeasurementSet set = Simulate(o, 1);
+  const auto steps = set.RowsByStep();
+  Epgo before;
+  before.Reset({set.initial, set.initial_cov});
+  for (int s = 0; s < k; ++s) before.Step({s, steps[s]});
+  long iterations = 0, runs = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    Epgo epgo = before;
+    state.ResumeTiming();
+    const StepOutput out = epgo.Step({k, steps[k]});
+    iterations += out.solves[0].iterations;
+    ++runs;
+  }
+  state.counters["nodes"] = 5.0 * (k + 1);
+  state.counters["lm_iterations"] = static_cast<double>(iterations) / static_cast<double>(runs);
+}
+BENCHMARK(BM_EpgoStep)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace mrloc

@@ -8,6 +8,7 @@ add_library(mrloc_estimate
   registry.cpp
   ${MRLOC_ESTIMATOR_SOURCES}
   graph/cost.cpp
+  graph/epgo_cost.cpp
   graph/gate.cpp
   graph/graph.cpp
   graph/linearization.cpp
@@ -18,6 +19,7 @@ add_library(mrloc_estimate
   graph/variant.cpp
   lie/se3.cpp
   lie/so3.cpp
+  solvers/epgo_levenberg_marquardt.cpp
   solvers/gradient_descent.cpp
   solvers/levenberg_marquardt.cpp
 )

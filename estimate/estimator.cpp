@@ -11,6 +11,7 @@ std::string_view ToString(Termination t) {
     case Termination::kGradientTolerance: return "gradient_tolerance";
     case Termination::kMaxIterations: return "max_iterations";
     case Termination::kNoProgress: return "no_progress";
+    case Termination::kFunctionTolerance: return "function_tolerance";
   }
   return "unknown";
 }

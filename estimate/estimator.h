@@ -27,6 +27,7 @@ enum class Termination {
   kGradientTolerance, // ‖grad f‖ <= ε
   kMaxIterations,
   kNoProgress,        // the line search found no decrease
+  kFunctionTolerance, // an accepted step lowered the cost by less than a set fraction (EPGO's LM)
 };
 std::string_view ToString(Termination t);
 

@@ -3,8 +3,11 @@
 #include <algorithm>
 
 #include "estimate/common/error.h"
+#include "estimate/estimators/depgo.h"
 #include "estimate/estimators/dr.h"
 #include "estimate/estimators/drpgo.h"
+#include "estimate/estimators/epgo.h"
+#include "estimate/estimators/iekf.h"
 #include "estimate/estimators/rpgo.h"
 
 namespace mrloc {
@@ -14,7 +17,10 @@ const std::vector<EstimatorEntry>& Estimators() {
   static const std::vector<EstimatorEntry> entries = {
       Entry<DeadReckoning>(),
       Entry<Drpgo>(),
+      Entry<Depgo>(),
       Entry<Rpgo>(),
+      Entry<Epgo>(),
+      Entry<Iekf>(),
   };
   return entries;
 }

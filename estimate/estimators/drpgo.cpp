@@ -96,15 +96,21 @@ std::vector<int> DrpgoAgent::Neighbours() const {
 std::optional<SolveSummary> DrpgoAgent::Solve() {
   const LocalGraph g{robot_, T_0i_, neighbour_prior_, local_edges_, landmarks_, cov_.P, neighbour_cov_};
   if (!HasMeasurements(g)) return std::nullopt;
-  return SolveLocalGraph(g, options_, &T_0i_);
+  return SolveLocalGraph(g, options_, &T_0i_, euclidean_ ? &*euclidean_ : nullptr);
 }
 
 Drpgo::Drpgo(DrpgoOptions options) : options_(options) { options_.Validate(); }
 
+Drpgo::Drpgo(DrpgoOptions options, const EpgoSolverOptions& euclidean, const char* who)
+    : options_(options), euclidean_(euclidean), who_(who) {
+  options_.Validate();
+  euclidean.Validate(who);
+}
+
 void Drpgo::Reset(const Priors& priors) {
   agents_.clear();
   for (const auto& [robot, T] : priors.T_0i)
-    agents_.emplace(robot, DrpgoAgent(robot, T, options_, PriorCovariance::Initial(priors, robot, options_)));
+    agents_.emplace(robot, DrpgoAgent(robot, T, options_, PriorCovariance::Initial(priors, robot, options_), euclidean_));
   channel_ = {};
   next_k_ = 0;
 }
@@ -112,7 +118,7 @@ void Drpgo::Reset(const Priors& priors) {
 StepOutput Drpgo::Step(const StepInput& in) {
   MRLOC_CHECK(in.k == next_k_, "step " << in.k << " out of order");
   ++next_k_;
-  if (options_.Weighted()) RequireCovariances(in, "drpgo");
+  if (options_.Weighted()) RequireCovariances(in, who_);
   // 1. Priors T̂_0j(k).
   const auto odometry = OdometryRowsOf(in, agents_);
   for (auto& [robot, agent] : agents_) agent.Predict(in.k, in.k > 0 ? odometry.at(robot) : nullptr);

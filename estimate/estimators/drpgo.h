@@ -52,8 +52,10 @@ long NumbersIn(const DrpgoMessage& m);
 class DrpgoAgent {
  public:
   // `P_initial`: the initial pose's covariance, used with covariance weighting.
-  DrpgoAgent(int robot, const SE3& T_0i_initial, const LocalGraphOptions& options, const Mat6& P_initial)
-      : robot_(robot), T_0i_(T_0i_initial), options_(options), cov_{P_initial} {}
+  // `euclidean`: solve G_i(k) with EPGO (D-EPGO, depgo.h) instead of Algorithm 1.
+  DrpgoAgent(int robot, const SE3& T_0i_initial, const LocalGraphOptions& options, const Mat6& P_initial,
+             std::optional<EpgoSolverOptions> euclidean = std::nullopt)
+      : robot_(robot), T_0i_(T_0i_initial), options_(options), cov_{P_initial}, euclidean_(euclidean) {}
 
   int robot() const { return robot_; }
   // The retained estimate (after Solve()) or the prior T̂_0i(k) (after Predict()).
@@ -91,6 +93,7 @@ class DrpgoAgent {
   std::vector<InterRobotRow> local_edges_;   // inter-robot rows at k involving i
   std::vector<LandmarkRow> landmarks_;       // i's landmark sightings at k
   std::vector<int> sent_to_;
+  std::optional<EpgoSolverOptions> euclidean_;
 };
 
 class Drpgo final : public RegisteredEstimator<Drpgo> {
@@ -103,11 +106,16 @@ class Drpgo final : public RegisteredEstimator<Drpgo> {
   using Options = DrpgoOptions;
 
   explicit Drpgo(DrpgoOptions options = {});
+  // D-RPGO's agents, messages and channel with EPGO as every agent's local solver (depgo.h);
+  // `who` names the estimator in errors.
+  Drpgo(DrpgoOptions options, const EpgoSolverOptions& euclidean, const char* who);
   void Reset(const Priors& priors) override;
   StepOutput Step(const StepInput& in) override;
 
  private:
   DrpgoOptions options_;
+  std::optional<EpgoSolverOptions> euclidean_;
+  const char* who_ = "drpgo";
   std::map<int, DrpgoAgent> agents_;
   SimulatedChannel<DrpgoMessage> channel_;
   int next_k_ = 0;

@@ -45,7 +45,8 @@ bool HasMeasurements(const LocalGraph& g) {
   return !g.neighbour_prior.empty() || !g.edges.empty() || !g.landmarks.empty();
 }
 
-SolveSummary SolveLocalGraph(const LocalGraph& g, const LocalGraphOptions& options, SE3* T_0i) {
+SolveSummary SolveLocalGraph(const LocalGraph& g, const LocalGraphOptions& options, SE3* T_0i,
+                             const EpgoSolverOptions* euclidean) {
   // Nodes: the grounded node, robot i, then the neighbours in id order (one step: k = 0 for all).
   MeasurementGraph graph;
   graph.AddNode(kGroundedNode);
@@ -72,6 +73,15 @@ SolveSummary SolveLocalGraph(const LocalGraph& g, const LocalGraphOptions& optio
   for (const LandmarkRow& r : g.landmarks) {
     MRLOC_CHECK(r.observer == g.robot, "robot " << g.robot << " given robot " << r.observer << "'s sighting");
     graph.AddEdge({{g.robot, 0}, kGroundedNode, r.z, EdgeKind::kLandmark, r.landmark, r.p_0l, r.cov});
+  }
+  if (euclidean) {  // D-EPGO: the same graph, EPGO's cost and solver (Sec. 6.3)
+    EpgoGraphCost ec = BuildEpgoCost(graph, {options.weighting, options.known_prior_sigma});
+    std::vector<QuatPose> xq;
+    for (const SE3& T : x) xq.push_back(QuatPose::FromSE3(T));
+    SolveSummary s = MinimizeEpgo(&ec.cost, &xq, *euclidean);
+    s.robot = g.robot;
+    *T_0i = xq[0].ToSE3();
+    return s;
   }
   const GraphCost cost = BuildCost(graph, options.Cost());
   const bool lm = options.local_solver == LocalSolver::kLevenbergMarquardt ||

@@ -10,6 +10,7 @@
 
 #include "estimate/estimator.h"
 #include "estimate/graph/graph.h"
+#include "estimate/solvers/epgo_levenberg_marquardt.h"
 #include "estimate/solvers/gradient_descent.h"
 #include "estimate/solvers/levenberg_marquardt.h"
 
@@ -87,7 +88,9 @@ void RequireCovariances(const StepInput& in, const char* who);
 bool HasMeasurements(const LocalGraph& g);
 
 // Algorithm 1 on G_i(k) from the priors, weighted as `options` say; writes robot i's solution
-// into *T_0i.
-SolveSummary SolveLocalGraph(const LocalGraph& g, const LocalGraphOptions& options, SE3* T_0i);
+// into *T_0i. With `euclidean` (depgo): the same graph, solved by EPGO (epgo_cost.h) with
+// those solver options instead; options' descent and local_solver are then unused.
+SolveSummary SolveLocalGraph(const LocalGraph& g, const LocalGraphOptions& options, SE3* T_0i,
+                             const EpgoSolverOptions* euclidean = nullptr);
 
 }  // namespace mrloc

@@ -91,13 +91,10 @@ StepOutput Rpgo::Step(const StepInput& in) {
     warm[robot] = in.k == 0 ? T : values_[graph_.IndexOf({robot, in.k - 1})] * *odometry.at(robot);
   // Landmark sightings gated against the warm start (graph/gate.h).
   StepOutput out;
-  std::vector<LandmarkRow> kept;
-  out.landmarks_gated = GateLandmarks(
-      in.rows.landmark, [&](int robot) -> const SE3& { return warm.at(robot); }, options_.landmark_gate, &kept);
-  StepRows rows = in.rows;
-  rows.landmark = kept;
   const std::size_t old_nodes = graph_.nodes().size();
-  GrowGraph(initial_, rows, &graph_, initial_cov_);
+  out.landmarks_gated = GrowGatedGraph(
+      initial_, in.rows, [&](int robot) -> const SE3& { return warm.at(robot); }, options_.landmark_gate, &graph_,
+      initial_cov_);
   values_.resize(graph_.nodes().size());
   for (std::size_t u = old_nodes; u < graph_.nodes().size(); ++u) {
     const PoseId id = graph_.nodes()[u];

@@ -1,5 +1,7 @@
 #include "estimate/graph/graph.h"
 
+#include "estimate/graph/gate.h"
+
 #include "estimate/common/check.h"
 #include "estimate/common/error.h"
 
@@ -55,6 +57,16 @@ void GrowGraph(const std::map<int, SE3>& initial, const StepRows& rows, Measurem
   }
 }
 
+long GrowGatedGraph(const std::map<int, SE3>& initial, const StepRows& rows, const std::function<const SE3&(int)>& warm,
+                    double gate, MeasurementGraph* graph, const std::map<int, Mat6>& initial_cov) {
+  std::vector<LandmarkRow> kept;
+  const long left_out = GateLandmarks(rows.landmark, warm, gate, &kept);
+  StepRows gated = rows;
+  gated.landmark = kept;
+  GrowGraph(initial, gated, graph, initial_cov);
+  return left_out;
+}
+
 MeasurementGraph BuildGraph(const MeasurementSet& set, int k) {
   const auto steps = set.RowsByStep();
   MRLOC_CHECK(k >= 0 && k < static_cast<int>(steps.size()), "step " << k << " out of range");
@@ -75,18 +87,23 @@ const char* KindName(EdgeKind k) {
   return "?";
 }
 
+}  // namespace
+
+Covariance WeightingCovariance(const Edge& e, const CostOptions& o) {
+  if (e.cov.size() > 0) return e.cov;
+  if (e.kind != EdgeKind::kPrior)
+    throw InputError("weighting: covariance needs a covariance on every measurement, but the " +
+                     std::string(KindName(e.kind)) + " " + std::string(ToString(TypeOf(e.z))) + " row of robot " +
+                     std::to_string(e.from.robot) + " at step " + std::to_string(e.from.k) +
+                     " has none (docs/formats.md §2.1)");
+  return Covariance::Identity(6, 6) * (o.known_prior_sigma * o.known_prior_sigma);
+}
+
+namespace {
+
 // W for an edge under covariance weighting (graph.h).
 Covariance Whitening(const Edge& e, const CostOptions& o) {
-  Covariance cov = e.cov;
-  if (cov.size() == 0) {
-    if (e.kind != EdgeKind::kPrior)
-      throw InputError("weighting: covariance needs a covariance on every measurement, but the " +
-                       std::string(KindName(e.kind)) + " " + std::string(ToString(TypeOf(e.z))) + " row of robot " +
-                       std::to_string(e.from.robot) + " at step " + std::to_string(e.from.k) +
-                       " has none (docs/formats.md §2.1)");
-    cov = Covariance::Identity(6, 6) * (o.known_prior_sigma * o.known_prior_sigma);
-  }
-  const Covariance L = SqrtInformation(cov);
+  const Covariance L = SqrtInformation(WeightingCovariance(e, o));
   if (const auto* pose = std::get_if<PoseMeasurement>(&e.z)) {
     Mat6 A_inv = Mat6::Identity();
     A_inv.topLeftCorner<3, 3>() = pose->T_ij.rotation().matrix().transpose();

@@ -3,6 +3,8 @@
 // live apart from the graph (GraphValues), so that estimators and costs share one graph type.
 #pragma once
 
+#include <functional>
+
 #include <vector>
 
 #include "estimate/graph/cost.h"
@@ -66,6 +68,11 @@ class MeasurementGraph {
 void GrowGraph(const std::map<int, SE3>& initial, const StepRows& rows, MeasurementGraph* graph,
                const std::map<int, Mat6>& initial_cov = {});
 
+// GrowGraph for a centralized estimator's step k (rpgo, epgo): step k's landmark sightings are
+// first gated against each robot's warm start warm(robot) (gate.h; `gate` 0: none). Returns how
+// many sightings were left out.
+long GrowGatedGraph(const std::map<int, SE3>& initial, const StepRows& rows, const std::function<const SE3&(int)>& warm,
+                    double gate, MeasurementGraph* graph, const std::map<int, Mat6>& initial_cov);
 // G(k) built from scratch.
 MeasurementGraph BuildGraph(const MeasurementSet& set, int k);
 
@@ -88,6 +95,10 @@ struct CostOptions {
   // i.e. a pose known exactly (Assumption 1) up to this.
   double known_prior_sigma = 1e-6;
 };
+// The covariance an edge is weighted with: its own, or known_prior_sigma²·I for a prior without
+// one; an InputError naming the edge for any other edge without one.
+Covariance WeightingCovariance(const Edge& e, const CostOptions& options);
+
 // With kCovariance, every edge but a prior must carry a covariance: an InputError otherwise.
 // The whitening of an edge is W = L·A⁻¹ with LᵀL = Σ⁻¹ and r ≈ −Aξ at the truth: A = diag(R̂, I)
 // for a pose (r_t = −R̂ρ, r_R = −φ), A = I for the other types (the bearing's tangent form).

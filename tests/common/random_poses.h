@@ -17,6 +17,13 @@ inline Vec3 RandVec(double s = 1) {
   return {n(Rng()), n(Rng()), n(Rng())};
 }
 inline SE3 RandPose() { return SE3(SO3::Exp(RandVec(1.0)), RandVec(2.0)); }
+// A random d × d covariance, well conditioned (eigenvalues >= 0.01).
+inline Eigen::MatrixXd RandSpd(int d) {
+  std::normal_distribution<double> n(0, 1);
+  Eigen::MatrixXd A(d, d);
+  for (int i = 0; i < d * d; ++i) A(i) = n(Rng());
+  return A * A.transpose() * 0.05 + Eigen::MatrixXd::Identity(d, d) * 0.01;
+}
 
 inline Measurement RandMeasurement(MeasurementType t) {
   switch (t) {

@@ -19,15 +19,10 @@ namespace {
 
 using test::RandMeasurement;
 using test::RandPose;
+using test::RandSpd;
 using test::RandVec;
 using test::Rng;
 
-Eigen::MatrixXd RandSpd(int d) {
-  std::normal_distribution<double> n(0, 1);
-  Eigen::MatrixXd A(d, d);
-  for (int i = 0; i < d * d; ++i) A(i) = n(Rng());
-  return A * A.transpose() * 0.05 + Eigen::MatrixXd::Identity(d, d) * 0.01;
-}
 // The CostEdge BuildCost makes of a measurement with covariance S under covariance weighting.
 CostEdge Weighted(int u, int v, const Measurement& z, const Covariance& S) {
   MeasurementGraph g;

@@ -92,11 +92,13 @@ TEST(Config, EstimatorSectionsSetOptionsAndReportThem) {
 }
 
 TEST(Config, EstimatorRegistry) {
-  ASSERT_EQ(Estimators().size(), 3u);
+  ASSERT_EQ(Estimators().size(), 6u);
   EXPECT_EQ(Estimators()[0].name, "dr");
   EXPECT_FALSE(GetEstimator("dr").traits.uses_inter_robot);
   EXPECT_TRUE(GetEstimator("drpgo").traits.distributed);
   EXPECT_FALSE(GetEstimator("rpgo").traits.distributed);
+  EXPECT_TRUE(GetEstimator("depgo").traits.distributed);
+  EXPECT_FALSE(GetEstimator("epgo").traits.distributed);
   for (const EstimatorEntry& e : Estimators()) {
     const ConfiguredEstimator m = MakeEstimator(std::string(e.name), std::nullopt);
     EXPECT_EQ(m.estimator->Name(), e.name);  // the class's kName is the registered name

@@ -1,0 +1,134 @@
+#include "estimate/solvers/epgo_levenberg_marquardt.h"
+
+#include <Eigen/SparseCholesky>
+#include <algorithm>
+#include <cmath>
+
+#include "estimate/common/check.h"
+#include "estimate/common/error.h"
+
+namespace mrloc {
+
+void EpgoSolverOptions::Validate(const char* who) const {
+  auto fail = [&](const char* what) { throw UsageError(std::string(who) + ": " + what); };
+  if (!(epsilon >= 0) || !std::isfinite(epsilon)) fail("epsilon must be >= 0");
+  if (!(function_tolerance >= 0) || !std::isfinite(function_tolerance)) fail("function_tolerance must be >= 0");
+  if (max_iterations < 0) fail("max_iterations must be >= 0");
+  if (!(initial_lambda > 0) || !std::isfinite(initial_lambda)) fail("initial_lambda must be > 0");
+}
+
+namespace {
+
+// JᵀJ (lower triangle) and Jᵀr at x; returns ½‖r‖².
+double Linearize(const EpgoCost& cost, const std::vector<QuatPose>& x, Eigen::SparseMatrix<double>* H,
+                 Eigen::VectorXd* g) {
+  const int n = cost.num_nodes();
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(cost.edges().size() * 3 * 36 + 36 * static_cast<std::size_t>(n));
+  g->setZero(6 * n);
+  auto block = [&](int a, int b, const Eigen::Matrix<double, 6, 6>& B) {  // a >= b: lower
+    for (int c = 0; c < 6; ++c)
+      for (int r = 0; r < 6; ++r)
+        if (a != b || r >= c) trip.emplace_back(6 * a + r, 6 * b + c, B(r, c));
+  };
+  for (int u = 0; u < n; ++u) block(u, u, Eigen::Matrix<double, 6, 6>::Zero());  // every node's pattern
+  double f = 0;
+  EpgoResidual res;
+  for (const EpgoEdge& e : cost.edges()) {
+    EvaluateEpgoEdge(e, e.u == kGroundedIndex ? e.fixed : x[e.u], e.v == kGroundedIndex ? e.fixed : x[e.v], true,
+                     &res);
+    const auto r = res.r.head(res.dim);
+    const auto Ju = res.J_u.topRows(res.dim);
+    const auto Jv = res.J_v.topRows(res.dim);
+    f += 0.5 * r.squaredNorm();
+    if (e.u != kGroundedIndex) {
+      g->segment<6>(6 * e.u) += Ju.transpose() * r;
+      block(e.u, e.u, Ju.transpose() * Ju);
+    }
+    if (e.v != kGroundedIndex) {
+      g->segment<6>(6 * e.v) += Jv.transpose() * r;
+      block(e.v, e.v, Jv.transpose() * Jv);
+    }
+    if (e.u != kGroundedIndex && e.v != kGroundedIndex) {
+      if (e.u > e.v) block(e.u, e.v, Ju.transpose() * Jv);
+      else block(e.v, e.u, Jv.transpose() * Ju);
+    }
+  }
+  H->resize(6 * n, 6 * n);
+  H->setFromTriplets(trip.begin(), trip.end());
+  return f;
+}
+
+}  // namespace
+
+SolveSummary MinimizeEpgo(EpgoCost* cost, std::vector<QuatPose>* x, const EpgoSolverOptions& o) {
+  MRLOC_CHECK(static_cast<int>(x->size()) == cost->num_nodes(), "values size");
+  cost->AlignSigns(*x);
+  SolveSummary s;
+  const int n = cost->num_nodes();
+  Eigen::SparseMatrix<double> H;
+  Eigen::VectorXd g;
+  double f = Linearize(*cost, *x, &H, &g);
+  s.initial_cost = f;
+  s.termination = Termination::kMaxIterations;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt;
+  bool analyzed = false;
+  double lambda = o.initial_lambda, nu = 2;
+  std::vector<QuatPose> trial(x->size());
+  int solves = 0;
+  while (true) {
+    if (g.norm() <= o.epsilon) {
+      s.termination = Termination::kGradientTolerance;
+      break;
+    }
+    if (solves >= o.max_iterations) break;
+    ++solves;
+    // Damping relative to the diagonal, with a floor for directions no edge constrains.
+    Eigen::SparseMatrix<double> A = H;
+    double max_diag = 0;
+    for (int i = 0; i < A.rows(); ++i) max_diag = std::max(max_diag, A.coeff(i, i));
+    for (int i = 0; i < A.rows(); ++i) A.coeffRef(i, i) += lambda * std::max(A.coeff(i, i), 1e-12 * max_diag);
+    if (!analyzed) {
+      ldlt.analyzePattern(A);
+      analyzed = true;
+    }
+    ldlt.factorize(A);
+    bool accepted = false;
+    double f_new = f;
+    if (ldlt.info() == Eigen::Success) {
+      const Eigen::VectorXd delta = ldlt.solve(-g);
+      for (int u = 0; u < n; ++u) trial[u] = Plus((*x)[u], delta.segment<6>(6 * u));
+      f_new = cost->Cost(trial);
+      const Eigen::VectorXd Hd = H.selfadjointView<Eigen::Lower>() * delta;
+      const double predicted = -(g.dot(delta) + 0.5 * delta.dot(Hd));
+      if (f_new < f && predicted > 0) {
+        accepted = true;
+        const double rho = (f - f_new) / predicted;
+        lambda *= std::max(1.0 / 3, 1 - std::pow(2 * rho - 1, 3));
+        nu = 2;
+      }
+    }
+    if (accepted) {
+      x->swap(trial);
+      const double decrease = f - f_new;
+      f = Linearize(*cost, *x, &H, &g);
+      ++s.iterations;
+      if (decrease <= o.function_tolerance * f_new) {
+        s.termination = Termination::kFunctionTolerance;
+        break;
+      }
+    } else {
+      lambda *= nu;
+      nu *= 2;
+      if (lambda > 1e16) {
+        s.termination = Termination::kNoProgress;
+        break;
+      }
+    }
+  }
+  s.final_cost = f;
+  s.final_gradient_norm = g.norm();
+  return s;
+}
+
+}  // namespace mrloc
