@@ -115,6 +115,7 @@ void SimOptions::Validate() const {
     fail("spacing, climb, amplitude and range must be >= 0");
   }
   if (!(drop_fraction >= 0 && drop_fraction <= 1)) fail("drop_fraction must be in [0, 1]");
+  if (measurement_every < 1) fail("measurement_every must be >= 1");
   if (!(odom_kappa > 0) || !(meas_kappa > 0)) fail("odom_kappa and meas_kappa must be > 0");
   for (double s : {odom_rot_sigma, odom_trans_sigma, meas_rot_sigma, meas_trans_sigma, distance_sigma,
                    initial_rot_sigma, initial_trans_sigma}) {
@@ -214,7 +215,7 @@ MeasurementSet Simulate(const SimOptions& o, std::uint64_t seed) {
     }
     for (int i = 1; i <= o.robots; ++i) {
       for (int j = 1; j <= o.robots; ++j) {
-        if (i == j || (!o.both_directions && j < i)) continue;
+        if (i == j || (!o.both_directions && j < i) || k % o.measurement_every != 0) continue;
         const SE3& Ti = truth[{i, k}];
         const SE3& Tj = truth[{j, k}];
         if ((Ti.translation() - Tj.translation()).norm() >= o.range) continue;
@@ -275,6 +276,7 @@ MeasurementSet Simulate(const SimOptions& o, std::uint64_t seed) {
        << "range: " << f(o.range) << "\n"
        << "drop_fraction: " << f(o.drop_fraction) << "\n"
        << "neighbour_seed: " << o.neighbour_seed << "\n"
+       << "measurement_every: " << o.measurement_every << "\n"
        << "path_seed: " << o.path_seed << "\n";
   set.meta_yaml = meta.str();
   return set;

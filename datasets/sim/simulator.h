@@ -66,6 +66,8 @@ struct SimOptions {
   double drop_fraction = 0.25;      // fraction of the potential inter-robot measurements dropped
   std::int64_t neighbour_seed = -1; // >= 0 holds the drop pattern fixed across trials
   bool both_directions = false;     // if true, i→j and j→i are separate potential measurements
+  int measurement_every = 1;        // inter-robot measurements only at steps k with k % this == 0
+                                    // (ΔT = measurement_every·dt; Fig. 9)
   MeasurementType type = MeasurementType::kPose;  // inter-robot measurement type written
   RotationNoiseModel rotation_noise = RotationNoiseModel::kGaussian;  // gaussian | vmf
   double odom_rot_sigma = 0.01;     // gaussian: rad per axis, inter-time rotation noise
@@ -97,6 +99,7 @@ struct SimOptions {
     v("drop_fraction", drop_fraction);
     v("neighbour_seed", neighbour_seed);
     v("both_directions", both_directions);
+    v("measurement_every", measurement_every);
     v("type", type);
     v("rotation_noise", rotation_noise);
     v("odom_rot_sigma", odom_rot_sigma);

@@ -44,7 +44,7 @@ TEST(Config, RejectsUnknownKeysSectionsTypesAndInvalidValues) {
   EXPECT_EQ(ErrorOf([&] { LoadSimulateOptions(f); }),
             f.string() + ":3: unknown key 'robtos' in section 'simulate' (known: robots, steps, dt, "
             "path, speed, radius, spacing, climb, amplitude, period, path_seed, range, drop_fraction, "
-            "neighbour_seed, both_directions, type, rotation_noise, odom_rot_sigma, meas_rot_sigma, "
+            "neighbour_seed, both_directions, measurement_every, type, rotation_noise, odom_rot_sigma, meas_rot_sigma, "
             "odom_kappa, meas_kappa, odom_trans_sigma, meas_trans_sigma, distance_sigma, "
             "initial_rot_sigma, initial_trans_sigma)");
   test::WriteText(f, "simulate:\n  path: spiral\n");
