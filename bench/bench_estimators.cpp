@@ -1,6 +1,6 @@
 // Issue targets for the estimators: the mean time of one D-RPGO local solve (Algorithm 1 on
 // G_i(k)) and one D-EPGO local solve (EPGO's LM) on identical G_i(k) with 1–4 neighbours, one
-// `epgo` step at k = 50, 100, 200, and of one `rpgo` step (a warm-started re-solve of G(k)) at
+// `epgo` step at k = 50, 100, 200, one `iekf` step for 2 and 5 robots, and of one `rpgo` step (a warm-started re-solve of G(k)) at
 // k = 50, 100 and 200, unit-weighted and weighted, on the simple simulator's 5-robot loops with
 // pose measurements.
 #include <benchmark/benchmark.h>
@@ -10,6 +10,7 @@
 #include "datasets/sim/simulator.h"
 #include "estimate/estimators/drpgo.h"
 #include "estimate/estimators/epgo.h"
+#include "estimate/estimators/iekf.h"
 #include "estimate/graph/epgo_cost.h"
 #include "estimate/graph/graph.h"
 #include "estimate/solvers/epgo_levenberg_marquardt.h"
@@ -134,6 +135,36 @@ void BM_EpgoStep(benchmark::State& state) {
   state.counters["lm_iterations"] = static_cast<double>(iterations) / static_cast<double>(runs);
 }
 BENCHMARK(BM_EpgoStep)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
+
+// One IEKF step (prediction and every update of the step) for a team of 2 or 5 robots, on the
+// simulator's covariances, averaged over steps 50–99; the filter's cost does not grow with k.
+void BM_IekfStep(benchmark::State& state) {
+  SimOptions o;
+  o.robots = static_cast<int>(state.range(0));
+  o.steps = 100;
+  o.range = 100;  // every pair in range: 75 % of the pairs measured each step
+  const MeasurementSet set = Simulate(o, 1);
+  const auto steps = set.RowsByStep();
+  Iekf f;
+  f.Reset({set.initial, set.initial_cov});
+  std::vector<Iekf> before;  // the filter before step 50 + i
+  for (int s = 0; s < 100; ++s) {
+    if (s >= 50) before.push_back(f);
+    f.Step({s, steps[s]});
+  }
+  long updates = 0, runs = 0;
+  for (auto _ : state) {
+    const int s = 50 + static_cast<int>(runs % 50);
+    state.PauseTiming();
+    Iekf g = before[s - 50];
+    state.ResumeTiming();
+    benchmark::DoNotOptimize(g.Step({s, steps[s]}));
+    updates += static_cast<long>(steps[s].inter_robot.size());
+    ++runs;
+  }
+  state.counters["updates"] = static_cast<double>(updates) / static_cast<double>(runs);
+}
+BENCHMARK(BM_IekfStep)->Arg(2)->Arg(5)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace mrloc
