@@ -49,7 +49,7 @@ class GoldenEstimates : public ::testing::TestWithParam<Case> {};
 TEST_P(GoldenEstimates, EveryEstimatorUnchanged) {
   const Case c = GetParam();
   test::TempDir tmp;
-  for (const char* est : {"dr", "rpgo", "drpgo"}) {
+  for (const char* est : {"dr", "rpgo", "drpgo", "epgo", "depgo"}) {
     const fs::path out = tmp / (std::string(est) + ".csv");
     const auto r = RunMrloc("estimate " + Q(test::TestData(c.set)) + " --estimator " + est + " --out " + Q(out) +
                             (c.landmarks ? " --landmarks" : "") + " -q");
@@ -57,6 +57,9 @@ TEST_P(GoldenEstimates, EveryEstimatorUnchanged) {
     ExpectGolden(out, std::string("expected/") + c.name + "/" + est + ".csv");
     if (std::string(est) == "drpgo")
       ExpectGolden(tmp / "drpgo.comm.csv", std::string("expected/") + c.name + "/drpgo.comm.csv");
+    if (std::string(est) == "depgo") {  // the same messages as drpgo's (Sec. 6.3: the same local graphs)
+      EXPECT_EQ(ReadText(tmp / "depgo.comm.csv"), ReadText(tmp / "drpgo.comm.csv")) << c.name;
+    }
   }
 }
 
