@@ -21,6 +21,7 @@ find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d imgcodecs)
 find_package(apriltag REQUIRED)
+find_package(mrpt-graphslam REQUIRED)  # estimate/estimators/mrpt.cpp only
 
 # Warnings for the project's own targets. -Wno-restrict: GCC 12 reports false positives on
 # std::string concatenation at -O3 (GCC bug 105329).

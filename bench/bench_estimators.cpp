@@ -1,6 +1,6 @@
 // Issue targets for the estimators: the mean time of one D-RPGO local solve (Algorithm 1 on
 // G_i(k)) and one D-EPGO local solve (EPGO's LM) on identical G_i(k) with 1–4 neighbours, one
-// `epgo` step at k = 50, 100, 200, one `iekf` step for 2 and 5 robots, and of one `rpgo` step (a warm-started re-solve of G(k)) at
+// `epgo` and one `mrpt` step at k = 50, 100, 200, one `iekf` step for 2 and 5 robots, and of one `rpgo` step (a warm-started re-solve of G(k)) at
 // k = 50, 100 and 200, unit-weighted and weighted, on the simple simulator's 5-robot loops with
 // pose measurements.
 #include <benchmark/benchmark.h>
@@ -11,6 +11,7 @@
 #include "estimate/estimators/drpgo.h"
 #include "estimate/estimators/epgo.h"
 #include "estimate/estimators/iekf.h"
+#include "estimate/estimators/mrpt.h"
 #include "estimate/graph/epgo_cost.h"
 #include "estimate/graph/graph.h"
 #include "estimate/solvers/epgo_levenberg_marquardt.h"
@@ -112,28 +113,32 @@ void BM_RpgoStep(benchmark::State& state) {
 }
 BENCHMARK(BM_RpgoStep)->ArgsProduct({{50, 100, 200}, {0, 1}})->Unit(benchmark::kMillisecond);
 
-// One epgo step (a warm-started re-solve of G(k) with EPGO), as BM_RpgoStep's unit-weighted case.
-void BM_EpgoStep(benchmark::State& state) {
+// One epgo or mrpt step (a warm-started re-solve of G(k)), as BM_RpgoStep's unit-weighted case.
+template <typename E>
+void CentralizedStep(benchmark::State& state) {
   const int k = static_cast<int>(state.range(0));
   SimOptions o;
   o.steps = k;
   const MeasurementSet set = Simulate(o, 1);
   const auto steps = set.RowsByStep();
-  Epgo before;
+  E before;
   before.Reset({set.initial, set.initial_cov});
   for (int s = 0; s < k; ++s) before.Step({s, steps[s]});
   long iterations = 0, runs = 0;
   for (auto _ : state) {
     state.PauseTiming();
-    Epgo epgo = before;
+    E e = before;
     state.ResumeTiming();
-    const StepOutput out = epgo.Step({k, steps[k]});
+    const StepOutput out = e.Step({k, steps[k]});
     iterations += out.solves[0].iterations;
     ++runs;
   }
   state.counters["nodes"] = 5.0 * (k + 1);
   state.counters["lm_iterations"] = static_cast<double>(iterations) / static_cast<double>(runs);
 }
+void BM_EpgoStep(benchmark::State& state) { CentralizedStep<Epgo>(state); }
+void BM_MrptStep(benchmark::State& state) { CentralizedStep<Mrpt>(state); }
+BENCHMARK(BM_MrptStep)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_EpgoStep)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
 
 // One IEKF step (prediction and every update of the step) for a team of 2 or 5 robots, on the

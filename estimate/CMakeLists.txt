@@ -1,5 +1,6 @@
 # mrloc::estimate: Lie groups, the measurement graph, the estimator interface, the registry and
-# the estimators. Depends on Eigen only (docs/architecture.md). Every file pair in estimators/ is
+# the estimators. Depends on Eigen, and privately on mrpt-graphslam for estimators/mrpt.cpp, the
+# one file that includes MRPT (docs/architecture.md). Every file pair in estimators/ is
 # picked up by the glob, so adding an estimator needs no edit here.
 file(GLOB MRLOC_ESTIMATOR_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/estimators/*.cpp)
 add_library(mrloc_estimate
@@ -25,4 +26,4 @@ add_library(mrloc_estimate
 )
 add_library(mrloc::estimate ALIAS mrloc_estimate)
 target_include_directories(mrloc_estimate PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(mrloc_estimate PUBLIC Eigen3::Eigen PRIVATE mrloc_warnings)
+target_link_libraries(mrloc_estimate PUBLIC Eigen3::Eigen PRIVATE mrloc_warnings mrpt::graphslam)

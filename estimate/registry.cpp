@@ -8,6 +8,7 @@
 #include "estimate/estimators/drpgo.h"
 #include "estimate/estimators/epgo.h"
 #include "estimate/estimators/iekf.h"
+#include "estimate/estimators/mrpt.h"
 #include "estimate/estimators/rpgo.h"
 
 namespace mrloc {
@@ -21,6 +22,7 @@ const std::vector<EstimatorEntry>& Estimators() {
       Entry<Rpgo>(),
       Entry<Epgo>(),
       Entry<Iekf>(),
+      Entry<Mrpt>(),
   };
   return entries;
 }

@@ -10,6 +10,7 @@ PACKAGES=(
   libcli11-dev                   # pipeline/: the mrloc CLI
   libopencv-dev                  # evaluate/: plots; calib/, detect/: the image stages
   libapriltag-dev                # detect/: AprilTag detection
+  libmrpt-graphslam-dev          # estimate/: the `mrpt` estimator (MRPT's graph-SLAM LM)
   libgtest-dev                   # tests/
   libbenchmark-dev               # bench/
 )

@@ -75,9 +75,7 @@ MeasurementGraph BuildGraph(const MeasurementSet& set, int k) {
   return g;
 }
 
-namespace {
-
-const char* KindName(EdgeKind k) {
+std::string_view ToString(EdgeKind k) {
   switch (k) {
     case EdgeKind::kPrior: return "prior";
     case EdgeKind::kInterTime: return "inter-time";
@@ -87,13 +85,11 @@ const char* KindName(EdgeKind k) {
   return "?";
 }
 
-}  // namespace
-
 Covariance WeightingCovariance(const Edge& e, const CostOptions& o) {
   if (e.cov.size() > 0) return e.cov;
   if (e.kind != EdgeKind::kPrior)
     throw InputError("weighting: covariance needs a covariance on every measurement, but the " +
-                     std::string(KindName(e.kind)) + " " + std::string(ToString(TypeOf(e.z))) + " row of robot " +
+                     std::string(ToString(e.kind)) + " " + std::string(ToString(TypeOf(e.z))) + " row of robot " +
                      std::to_string(e.from.robot) + " at step " + std::to_string(e.from.k) +
                      " has none (docs/formats.md §2.1)");
   return Covariance::Identity(6, 6) * (o.known_prior_sigma * o.known_prior_sigma);

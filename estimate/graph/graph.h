@@ -19,6 +19,9 @@ enum class EdgeKind {
   kLandmark,    // (i(k), ℓ): robot i measured landmark ℓ, a grounded node of known value (Sec. 8)
 };
 
+// "prior", "inter-time", "inter-robot", "landmark" (for messages).
+std::string_view ToString(EdgeKind kind);
+
 // Edge e ▷ (from, to) carrying measurement z of frame `to` relative to frame `from`. A landmark
 // edge goes to the grounded node, read as the known frame (I, p_0l): the landmark is not a
 // variable, so it needs no node of its own.
