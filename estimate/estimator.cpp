@@ -26,6 +26,7 @@ std::string DescribeTraits(const EstimatorTraits& t) {
   add(t.distributed, "distributed");
   add(t.gives_covariance, "covariance");
   add(t.gives_smoothed, "smoothed");
+  add(t.pose_only, "pose only");
   return s.empty() ? "none" : s;
 }
 

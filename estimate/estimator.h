@@ -105,6 +105,9 @@ struct EstimatorTraits {
   bool distributed = false;       // agents over the simulated channel; StepOutput.sent is filled
   bool gives_covariance = false;  // reports a covariance per robot and step
   bool gives_smoothed = false;    // Smoothed() returns a final trajectory
+  // Takes pose measurements only (mrpt): process and batch run it on the pose variant (and
+  // batch's as-is) only; RunEstimator on another type is an InputError from the estimator.
+  bool pose_only = false;
 };
 // "inter-robot, landmarks, distributed" (the traits that hold), or "none".
 std::string DescribeTraits(const EstimatorTraits& traits);

@@ -40,6 +40,10 @@ const EstimatorEntry& GetEstimator(std::string_view name) {
   throw UsageError("unknown estimator '" + std::string(name) + "' (known: " + known + ")");
 }
 
+bool RunsOnVariant(std::string_view estimator, std::string_view variant) {
+  return !GetEstimator(estimator).traits.pose_only || variant == "pose" || variant == "as-is";
+}
+
 std::vector<std::string> DefaultEstimators() {
   std::vector<std::string> names;
   for (const EstimatorEntry& e : Estimators())

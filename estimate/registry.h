@@ -52,6 +52,9 @@ const EstimatorEntry* FindEstimator(std::string_view name);
 const EstimatorEntry& GetEstimator(std::string_view name);
 // The names of the estimators with run_by_default, in registry order.
 std::vector<std::string> DefaultEstimators();
+// Whether process and batch run `estimator` on `variant` (variant.h names): a pose-only
+// estimator runs on "pose" and "as-is" only; every other on every variant.
+bool RunsOnVariant(std::string_view estimator, std::string_view variant);
 // Names in registry order (unknown names last, in the given order).
 std::vector<std::string> InRegistryOrder(std::vector<std::string> names);
 

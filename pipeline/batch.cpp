@@ -17,6 +17,7 @@
 #include "evaluate/crlb.h"
 #include "evaluate/plot.h"
 #include "evaluate/tables.h"
+#include "estimate/registry.h"
 #include "pipeline/config.h"
 #include "pipeline/process.h"
 #include "pipeline/progress.h"
@@ -118,6 +119,7 @@ std::string AggregateBatch(const BatchRequest& request) {
   std::string nees_csv;  // groups whose estimates carry covariances
   for (const auto& v : request.variants) {
     for (const auto& e : request.estimators) {
+      if (!RunsOnVariant(e, v)) continue;
       BootstrapStatistics stats(request.bootstrap, request.seed);
       NeesStatistics nees;
       for (std::size_t t = 0; t < request.trials.size(); ++t) {
@@ -235,7 +237,8 @@ BatchReport RunBatch(const BatchRequest& original, const CommandIo& io) {
   std::vector<Run> runs;
   for (std::size_t t = 0; t < request.trials.size(); ++t) {
     for (const auto& v : request.variants) {
-      for (const auto& e : request.estimators) runs.push_back({t, v, e});
+      for (const auto& e : request.estimators)
+        if (RunsOnVariant(e, v)) runs.push_back({t, v, e});
     }
   }
   BatchReport report;

@@ -52,7 +52,7 @@ class Mrpt final : public RegisteredEstimator<Mrpt> {
   static constexpr std::string_view kName = "mrpt";
   static constexpr std::string_view kDescription =
       "MRPT's graph-SLAM Levenberg-Marquardt on G(k), pose measurements only (mrpt-graphslam)";
-  static constexpr EstimatorTraits kTraits{};
+  static constexpr EstimatorTraits kTraits{.pose_only = true};
   static constexpr bool kRunByDefault = false;
   using Options = MrptOptions;
 

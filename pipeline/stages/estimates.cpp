@@ -1,6 +1,7 @@
 // Stage 6: the estimators on the measurement sets (`mrloc estimate` per run, on the worker pool,
 // stopping at the first error). An estimator that ignores inter-robot rows runs once, and on
-// each landmark variant if it uses landmarks; the others run on every variant.
+// each landmark variant if it uses landmarks; the others run on every variant, a pose-only one
+// (mrpt) on the pose variant only (registry.h RunsOnVariant).
 #include "estimate/graph/variant.h"
 #include "estimate/registry.h"
 #include "pipeline/stages/stages.h"
@@ -14,7 +15,7 @@ std::vector<EstimateTask> EstimateTasks(const ProcessRequest& req) {
     const EstimatorTraits traits = GetEstimator(e).traits;
     if (!traits.uses_inter_robot) tasks.push_back({"-", e, req.out / "estimates" / (e + ".csv")});
     for (const auto& v : req.variants)
-      if (traits.uses_inter_robot || (traits.uses_landmarks && VariantUsesLandmarks(v)))
+      if ((traits.uses_inter_robot || (traits.uses_landmarks && VariantUsesLandmarks(v))) && RunsOnVariant(e, v))
         tasks.push_back({v, e, req.out / "estimates" / (v + "_" + e + ".csv")});
   }
   return tasks;

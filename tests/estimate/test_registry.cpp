@@ -39,6 +39,13 @@ TEST(Registry, TraitsOrderAndDefaults) {
   EXPECT_EQ(DescribeTraits(EstimatorTraits{.uses_inter_robot = false}), "none");
   EXPECT_EQ(DefaultEstimators(), (std::vector<std::string>{"dr", "drpgo", "rpgo"}));
   EXPECT_EQ(InRegistryOrder({"rpgo", "x", "dr"}), (std::vector<std::string>{"dr", "rpgo", "x"}));
+  // A pose-only estimator runs on the pose variants only; the others on every variant.
+  EXPECT_TRUE(GetEstimator("mrpt").traits.pose_only);
+  EXPECT_TRUE(RunsOnVariant("mrpt", "pose"));
+  EXPECT_TRUE(RunsOnVariant("mrpt", "as-is"));
+  EXPECT_FALSE(RunsOnVariant("mrpt", "bearing"));
+  EXPECT_FALSE(RunsOnVariant("mrpt", "pose+landmarks"));
+  EXPECT_TRUE(RunsOnVariant("rpgo", "bearing"));
 }
 
 TEST(Fields, EnumNamesRoundTrip) {
