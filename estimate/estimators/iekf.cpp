@@ -65,9 +65,10 @@ void Iekf::Predict(const StepInput& in) {
   for (const auto& [robot, row] : OdometryRowsOf(in, index_)) {
     const int b = Block(robot);
     const SE3& U = row->T_prev_curr;
-    const Mat3 R_prev = x_[b / 6].q.toRotationMatrix();
-    x_[b / 6] = Compose(x_[b / 6], U);
-    const Mat3 R_new = x_[b / 6].q.toRotationMatrix();
+    QuatPose& x = X(robot);
+    const Mat3 R_prev = x.q.toRotationMatrix();
+    x = Compose(x, U);
+    const Mat3 R_new = x.q.toRotationMatrix();
     Mat6 F = Mat6::Identity();
     F.block<3, 3>(0, 3) = -R_prev * SO3::Hat(U.translation());
     F.block<3, 3>(3, 3) = U.rotation().matrix().transpose();
@@ -81,8 +82,8 @@ void Iekf::Predict(const StepInput& in) {
 
 void Iekf::Update(const CostEdge& e, int robot_u, int robot_v) {
   EdgeResidual res;
-  const SE3 T_u = x_[Block(robot_u) / 6].ToSE3();
-  const SE3 T_v = robot_v > 0 ? x_[Block(robot_v) / 6].ToSE3() : SE3::Identity();
+  const SE3 T_u = X(robot_u).ToSE3();
+  const SE3 T_v = robot_v > 0 ? X(robot_v).ToSE3() : SE3::Identity();
   EvaluateEdge(e, T_u, T_v, true, &res);
   const int m = res.dim;
   const long n = P_.rows();

@@ -67,6 +67,7 @@ class Iekf final : public RegisteredEstimator<Iekf> {
   // One measurement edge (built by the caller as a 3-node graph's cost edge): update, inject, reset.
   void Update(const CostEdge& e, int robot_u, int robot_v);
   int Block(int robot) const { return 6 * index_.at(robot); }
+  QuatPose& X(int robot) { return x_[index_.at(robot)]; }
 
   IekfOptions options_;
   std::map<int, int> index_;            // robot → its block in x_ and P_

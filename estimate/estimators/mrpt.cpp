@@ -69,7 +69,9 @@ SolveSummary SolveGraphWithMrpt(const MeasurementGraph& graph, std::vector<SE3>*
                  mrpt::poses::CPose3DPDFGaussianInf(ToMrpt(z->T_ij), info));
   }
   SolveSummary s;
-  const double before = BuildCost(graph, co).cost.Cost(std::vector<SE3>(values->begin() + 1, values->end()));
+  // rpgo's cost of the same graph (mrpt.h: MRPT's, halved), before and after; variable u − 1 is node u.
+  const GraphCost cost = BuildCost(graph, co);
+  const double before = cost.cost.Cost(std::vector<SE3>(values->begin() + 1, values->end()));
   mrpt::graphslam::TResultInfoSpaLevMarq info;
   mrpt::containers::yaml params = mrpt::containers::yaml::Map();
   params["max_iterations"] = static_cast<uint64_t>(o.max_iterations);
@@ -78,7 +80,7 @@ SolveSummary SolveGraphWithMrpt(const MeasurementGraph& graph, std::vector<SE3>*
   mrpt::graphslam::optimize_graph_spa_levmarq(g, info, nullptr, params);
   for (std::size_t u = 1; u < graph.nodes().size(); ++u) (*values)[u] = FromMrpt(g.nodes.at(u));
   s.initial_cost = before;
-  s.final_cost = BuildCost(graph, co).cost.Cost(std::vector<SE3>(values->begin() + 1, values->end()));
+  s.final_cost = cost.cost.Cost(std::vector<SE3>(values->begin() + 1, values->end()));
   s.iterations = static_cast<int>(info.num_iters);
   s.termination = static_cast<int>(info.num_iters) >= o.max_iterations ? Termination::kMaxIterations
                                                                          : Termination::kGradientTolerance;

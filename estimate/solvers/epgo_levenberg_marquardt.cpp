@@ -6,6 +6,7 @@
 
 #include "estimate/common/check.h"
 #include "estimate/common/error.h"
+#include "estimate/solvers/levenberg_marquardt.h"
 
 namespace mrloc {
 
@@ -73,7 +74,7 @@ SolveSummary MinimizeEpgo(EpgoCost* cost, std::vector<QuatPose>* x, const EpgoSo
   s.termination = Termination::kMaxIterations;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt;
   bool analyzed = false;
-  double lambda = o.initial_lambda, nu = 2;
+  NielsenDamping damping{o.initial_lambda};
   std::vector<QuatPose> trial(x->size());
   int solves = 0;
   while (true) {
@@ -87,7 +88,7 @@ SolveSummary MinimizeEpgo(EpgoCost* cost, std::vector<QuatPose>* x, const EpgoSo
     Eigen::SparseMatrix<double> A = H;
     double max_diag = 0;
     for (int i = 0; i < A.rows(); ++i) max_diag = std::max(max_diag, A.coeff(i, i));
-    for (int i = 0; i < A.rows(); ++i) A.coeffRef(i, i) += lambda * std::max(A.coeff(i, i), 1e-12 * max_diag);
+    for (int i = 0; i < A.rows(); ++i) A.coeffRef(i, i) += damping.lambda * std::max(A.coeff(i, i), 1e-12 * max_diag);
     if (!analyzed) {
       ldlt.analyzePattern(A);
       analyzed = true;
@@ -103,9 +104,7 @@ SolveSummary MinimizeEpgo(EpgoCost* cost, std::vector<QuatPose>* x, const EpgoSo
       const double predicted = -(g.dot(delta) + 0.5 * delta.dot(Hd));
       if (f_new < f && predicted > 0) {
         accepted = true;
-        const double rho = (f - f_new) / predicted;
-        lambda *= std::max(1.0 / 3, 1 - std::pow(2 * rho - 1, 3));
-        nu = 2;
+        damping.Accept((f - f_new) / predicted);
       }
     }
     if (accepted) {
@@ -117,13 +116,9 @@ SolveSummary MinimizeEpgo(EpgoCost* cost, std::vector<QuatPose>* x, const EpgoSo
         s.termination = Termination::kFunctionTolerance;
         break;
       }
-    } else {
-      lambda *= nu;
-      nu *= 2;
-      if (lambda > 1e16) {
-        s.termination = Termination::kNoProgress;
-        break;
-      }
+    } else if (!damping.Reject()) {
+      s.termination = Termination::kNoProgress;
+      break;
     }
   }
   s.final_cost = f;

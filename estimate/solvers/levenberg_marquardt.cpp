@@ -29,8 +29,7 @@ SolveSummary MinimizeLevenbergMarquardt(const PoseGraphCost& cost, std::vector<S
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt;
   Eigen::SparseMatrix<double> A;
   bool analyzed = false;
-  double lambda = o.initial_lambda;
-  double nu = 2;
+  NielsenDamping damping{o.initial_lambda};
   // Gauss–Newton until it stalls (two accepted steps in a row that fail to halve ‖grad f‖, as
   // on large-residual graphs where JᵀJ misses Σ rᵢ∇²rᵢ), then the exact Hessian.
   bool exact = false;
@@ -46,7 +45,7 @@ SolveSummary MinimizeLevenbergMarquardt(const PoseGraphCost& cost, std::vector<S
     }
     if (solves >= o.max_iterations) break;
     ++solves;
-    ne.Damped(lambda, &A);
+    ne.Damped(damping.lambda, &A);
     if (!analyzed) {
       ldlt.analyzePattern(A);  // the pattern is the same at every iteration (same graph)
       analyzed = true;
@@ -75,14 +74,12 @@ SolveSummary MinimizeLevenbergMarquardt(const PoseGraphCost& cost, std::vector<S
         if (accepted) {
           // A good step the cost could not measure: relax the damping as for ρ ≈ 1, so that
           // weakly constrained directions are not left to crawl at rate λD/(λD + λ_min).
-          lambda = std::max(lambda / 3, 1e-12);
-          nu = 2;
+          damping.lambda = std::max(damping.lambda / 3, 1e-12);
+          damping.nu = 2;
         }
       } else if (f_new < f && predicted > 0) {
         accepted = true;
-        const double rho = (f - f_new) / predicted;
-        lambda *= std::max(1.0 / 3, 1 - std::pow(2 * rho - 1, 3));
-        nu = 2;
+        damping.Accept((f - f_new) / predicted);
       }
     }
     if (accepted) {
@@ -94,13 +91,9 @@ SolveSummary MinimizeLevenbergMarquardt(const PoseGraphCost& cost, std::vector<S
         exact = true;
         f = ne.Build(*x, exact);
       }
-    } else {
-      lambda *= nu;
-      nu *= 2;
-      if (lambda > 1e16) {
-        s.termination = Termination::kNoProgress;
-        break;
-      }
+    } else if (!damping.Reject()) {
+      s.termination = Termination::kNoProgress;
+      break;
     }
   }
   s.final_cost = f;

@@ -9,6 +9,8 @@
 // a step whose cost change is within rounding is accepted if it reduces ‖grad f‖.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "estimate/common/fields.h"
@@ -32,6 +34,24 @@ struct LevenbergMarquardtOptions {
     v("epsilon", epsilon);
     v("max_iterations", max_iterations);
     v("initial_lambda", initial_lambda);
+  }
+};
+
+// Nielsen's damping rule (Madsen, Nielsen & Tingleff 2004, eq. 3.14), shared by this solver and
+// EPGO's (epgo_levenberg_marquardt.h).
+struct NielsenDamping {
+  double lambda = LevenbergMarquardtOptions{}.initial_lambda;
+  double nu = 2;
+  // An accepted step whose gain ratio (actual over predicted decrease) is rho.
+  void Accept(double rho) {
+    lambda *= std::max(1.0 / 3, 1 - std::pow(2 * rho - 1, 3));
+    nu = 2;
+  }
+  // A rejected step: more damping. False once λ > 1e16, where no step decreases f.
+  bool Reject() {
+    lambda *= nu;
+    nu *= 2;
+    return lambda <= 1e16;
   }
 };
 
