@@ -5,6 +5,9 @@
 file(GLOB MRLOC_ESTIMATOR_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/estimators/*.cpp)
 add_library(mrloc_estimate
   common/fields.cpp
+  distributed/dcg.cpp
+  distributed/gauss_jordan.cpp
+  distributed/team.cpp
   estimator.cpp
   registry.cpp
   ${MRLOC_ESTIMATOR_SOURCES}

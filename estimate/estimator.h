@@ -39,6 +39,7 @@ struct SolveSummary {
   int iterations = 0;
   double final_gradient_norm = 0;
   Termination termination = Termination::kNotIterative;
+  long linear_iterations = 0;  // inner iterations of the linear solves (dmap: DCG iterations), if counted
 };
 
 // What one robot sent over the simulated channel in one step.
@@ -90,6 +91,7 @@ struct StepOutput {
   std::map<int, Mat6> cov;            // robot → its covariance (ξ in T_0i·Exp(ξ)), if the estimator gives one
   std::vector<SolveSummary> solves;   // zero or more solves this step
   std::map<int, CommStats> sent;      // robot → what it sent this step (distributed only)
+  std::map<int, long> operations;     // robot → arithmetic operations this step, where counted (dmap)
   long landmarks_gated = 0;           // landmark sightings left out by an outlier gate
 };
 

@@ -4,7 +4,10 @@
 
 #include "estimate/common/error.h"
 #include "estimate/estimators/depgo.h"
+#include "estimate/estimators/dmap.h"
+#include "estimate/estimators/dmap_approx.h"
 #include "estimate/estimators/dr.h"
+#include "estimate/estimators/ekf.h"
 #include "estimate/estimators/drpgo.h"
 #include "estimate/estimators/epgo.h"
 #include "estimate/estimators/iekf.h"
@@ -23,6 +26,9 @@ const std::vector<EstimatorEntry>& Estimators() {
       Entry<Epgo>(),
       Entry<Iekf>(),
       Entry<Mrpt>(),
+      Entry<Dmap>(),
+      Entry<DmapApprox>(),
+      Entry<Ekf>(),
   };
   return entries;
 }

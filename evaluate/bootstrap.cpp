@@ -41,15 +41,26 @@ int BootstrapStatistics::Weight(std::uint64_t seed, std::uint64_t trial, int rep
 
 void BootstrapStatistics::AddTrial(std::uint64_t trial, const std::vector<PoseError>& errors) {
   point_.Add(errors);
+  for (const PoseError& e : errors) {
+    TeamPoint& t = team_point_[e.id.k];
+    ++t.n;
+    t.sq += e.e_t.squaredNorm();
+    t.sr += e.e_rot * e.e_rot;
+  }
   if (replicates_ == 0) return;
   std::vector<int> w(replicates_);
   for (int b = 0; b < replicates_; ++b) w[b] = Weight(seed_, trial, b);
+  auto init = [&](Acc& a) {
+    if (a.w.empty()) {
+      for (auto* v : {&a.w, &a.sx, &a.sy, &a.sz, &a.sq, &a.sr}) v->assign(replicates_, 0.0);
+    }
+  };
   for (const PoseError& e : errors) {
     Acc& a = acc_[e.id];
-    if (a.w.empty()) {
-      for (auto* v : {&a.w, &a.sx, &a.sy, &a.sz, &a.sq}) v->assign(replicates_, 0.0);
-    }
-    const double sq = e.e_t.squaredNorm();
+    Acc& t = team_[e.id.k];
+    init(a);
+    init(t);
+    const double sq = e.e_t.squaredNorm(), sr = e.e_rot * e.e_rot;
     for (int b = 0; b < replicates_; ++b) {
       if (w[b] == 0) continue;
       a.w[b] += w[b];
@@ -57,8 +68,39 @@ void BootstrapStatistics::AddTrial(std::uint64_t trial, const std::vector<PoseEr
       a.sy[b] += w[b] * e.e_t.y();
       a.sz[b] += w[b] * e.e_t.z();
       a.sq[b] += w[b] * sq;
+      a.sr[b] += w[b] * sr;
+      t.w[b] += w[b];
+      t.sq[b] += w[b] * sq;
+      t.sr[b] += w[b] * sr;
     }
   }
+}
+
+std::vector<BootstrapStatistics::TeamRow> BootstrapStatistics::TeamRows() const {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<TeamRow> rows;
+  for (const auto& [k, p] : team_point_) {
+    TeamRow r;
+    r.k = k;
+    r.n = p.n;
+    r.rms = std::sqrt(p.sq / static_cast<double>(p.n));
+    r.rot_rms = std::sqrt(p.sr / static_cast<double>(p.n));
+    r.rms_lo = r.rms_hi = r.rot_rms_lo = r.rot_rms_hi = nan;
+    const auto it = team_.find(k);
+    if (it != team_.end()) {
+      std::vector<double> rms, rot;
+      for (int b = 0; b < replicates_; ++b) {
+        const double W = it->second.w[b];
+        if (W <= 0) continue;
+        rms.push_back(std::sqrt(it->second.sq[b] / W));
+        rot.push_back(std::sqrt(it->second.sr[b] / W));
+      }
+      r.rms_lo = Percentile(rms, 0.025), r.rms_hi = Percentile(rms, 0.975);
+      r.rot_rms_lo = Percentile(rot, 0.025), r.rot_rms_hi = Percentile(rot, 0.975);
+    }
+    rows.push_back(r);
+  }
+  return rows;
 }
 
 std::vector<BootstrapStatistics::Row> BootstrapStatistics::Rows() const {
@@ -67,22 +109,24 @@ std::vector<BootstrapStatistics::Row> BootstrapStatistics::Rows() const {
   for (const ErrorStatistics::Row& p : point_.Rows()) {
     Row r;
     r.point = p;
-    r.bias_lo = r.bias_hi = r.std_lo = r.std_hi = r.rms_lo = r.rms_hi = nan;
+    r.bias_lo = r.bias_hi = r.std_lo = r.std_hi = r.rms_lo = r.rms_hi = r.rot_rms_lo = r.rot_rms_hi = nan;
     auto it = acc_.find(p.id);
     if (it != acc_.end()) {
       const Acc& a = it->second;
-      std::vector<double> bias, std, rms;
+      std::vector<double> bias, std, rms, rot;
       for (int b = 0; b < replicates_; ++b) {
         const double W = a.w[b];
         if (W <= 0) continue;
         const Vec3 mean(a.sx[b] / W, a.sy[b] / W, a.sz[b] / W);
         bias.push_back(mean.norm());
         rms.push_back(std::sqrt(a.sq[b] / W));
+        rot.push_back(std::sqrt(a.sr[b] / W));
         if (W > 1) std.push_back(std::sqrt(std::max(0.0, (a.sq[b] - W * mean.squaredNorm()) / (W - 1))));
       }
       r.bias_lo = Percentile(bias, 0.025), r.bias_hi = Percentile(bias, 0.975);
       r.std_lo = Percentile(std, 0.025), r.std_hi = Percentile(std, 0.975);
       r.rms_lo = Percentile(rms, 0.025), r.rms_hi = Percentile(rms, 0.975);
+      r.rot_rms_lo = Percentile(rot, 0.025), r.rot_rms_hi = Percentile(rot, 0.975);
     }
     rows.push_back(r);
   }

@@ -30,20 +30,39 @@ class BootstrapStatistics {
     double bias_lo = 0, bias_hi = 0;
     double std_lo = 0, std_hi = 0;
     double rms_lo = 0, rms_hi = 0;
+    double rot_rms_lo = 0, rot_rms_hi = 0;  // of point.rot_rms, radians
   };
   std::vector<Row> Rows() const;
+
+  // The whole team at step k: RMS over every robot and trial, √(Σ‖e‖² / n), of the position and
+  // of the orientation angle (Nerurkar et al. 2009, Fig. 5–6: "the RMS error in the robots'
+  // position estimates"), with the intervals of the same replicates (a trial's weight applies to
+  // all its robots).
+  struct TeamRow {
+    int k = 0;
+    long n = 0;  // errors at k: robots × trials
+    double rms = 0, rms_lo = 0, rms_hi = 0;
+    double rot_rms = 0, rot_rms_lo = 0, rot_rms_hi = 0;
+  };
+  std::vector<TeamRow> TeamRows() const;
 
   // Poisson(1) weight of trial t in replicate b.
   static int Weight(std::uint64_t seed, std::uint64_t trial, int replicate);
 
  private:
   struct Acc {
-    std::vector<double> w, sx, sy, sz, sq;  // per replicate: Σw, Σw·e, Σw·‖e‖²
+    std::vector<double> w, sx, sy, sz, sq, sr;  // per replicate: Σw, Σw·e, Σw·‖e‖², Σw·e_rot²
+  };
+  struct TeamPoint {
+    long n = 0;
+    double sq = 0, sr = 0;  // Σ‖e‖², Σ e_rot²
   };
   int replicates_;
   std::uint64_t seed_;
   ErrorStatistics point_;
   std::map<PoseId, Acc> acc_;
+  std::map<int, TeamPoint> team_point_;  // k → unweighted sums over robots and trials
+  std::map<int, Acc> team_;              // k → weighted sums (w: Σ weights of the errors)
 };
 
 // Percentile p in [0, 1] of v (sorted in place), interpolated linearly between order

@@ -53,7 +53,9 @@ std::string RunErrorTable(const std::vector<int>& robots, const std::vector<RunE
 }
 
 std::string SummaryCsv(const std::vector<GroupStatistics>& groups) {
-  std::string csv = "variant,estimator,k,robot,n,bias,bias_lo,bias_hi,std,std_lo,std_hi,rms,rms_lo,rms_hi\n";
+  std::string csv =
+      "variant,estimator,k,robot,n,bias,bias_lo,bias_hi,std,std_lo,std_hi,rms,rms_lo,rms_hi,rot_rms,rot_rms_lo,"
+      "rot_rms_hi\n";
   CsvLineWriter w(&csv);
   for (const GroupStatistics& g : groups)
     for (const auto& r : g.rows) {
@@ -61,7 +63,20 @@ std::string SummaryCsv(const std::vector<GroupStatistics>& groups) {
       w.Str(g.variant).Str(g.estimator).Int(q.id.k).Int(q.id.robot).Int(q.n);
       w.Str(Cell(q.bias)).Str(Cell(r.bias_lo)).Str(Cell(r.bias_hi));
       w.Str(Cell(q.std)).Str(Cell(r.std_lo)).Str(Cell(r.std_hi));
-      w.Str(Cell(q.rms)).Str(Cell(r.rms_lo)).Str(Cell(r.rms_hi)).End();
+      w.Str(Cell(q.rms)).Str(Cell(r.rms_lo)).Str(Cell(r.rms_hi));
+      w.Str(Cell(q.rot_rms)).Str(Cell(r.rot_rms_lo)).Str(Cell(r.rot_rms_hi)).End();
+    }
+  return csv;
+}
+
+std::string TeamCsv(const std::vector<GroupStatistics>& groups) {
+  std::string csv = "variant,estimator,k,n,rms,rms_lo,rms_hi,rot_rms,rot_rms_lo,rot_rms_hi\n";
+  CsvLineWriter w(&csv);
+  for (const GroupStatistics& g : groups)
+    for (const auto& r : g.team) {
+      w.Str(g.variant).Str(g.estimator).Int(r.k).Int(r.n);
+      w.Str(Cell(r.rms)).Str(Cell(r.rms_lo)).Str(Cell(r.rms_hi));
+      w.Str(Cell(r.rot_rms)).Str(Cell(r.rot_rms_lo)).Str(Cell(r.rot_rms_hi)).End();
     }
   return csv;
 }

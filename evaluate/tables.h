@@ -25,9 +25,13 @@ std::string RunErrorTable(const std::vector<int>& robots, const std::vector<RunE
 struct GroupStatistics {
   std::string variant, estimator;
   std::vector<BootstrapStatistics::Row> rows;   // (k, robot) order
+  std::vector<BootstrapStatistics::TeamRow> team;  // k order
 };
-// variant,estimator,k,robot,n,bias,bias_lo,bias_hi,std,std_lo,std_hi,rms,rms_lo,rms_hi
+// variant,estimator,k,robot,n,bias,bias_lo,bias_hi,std,std_lo,std_hi,rms,rms_lo,rms_hi,
+// rot_rms,rot_rms_lo,rot_rms_hi
 std::string SummaryCsv(const std::vector<GroupStatistics>& groups);
+// variant,estimator,k,n,rms,rms_lo,rms_hi,rot_rms,rot_rms_lo,rot_rms_hi: the whole team
+std::string TeamCsv(const std::vector<GroupStatistics>& groups);
 // Robot `robot` at `steps`, Markdown with its caption, and LaTeX (the same rows).
 std::string SummaryMarkdown(const std::vector<GroupStatistics>& groups, int robot, const std::vector<int>& steps,
                             long trials);

@@ -133,7 +133,7 @@ std::string AggregateBatch(const BatchRequest& request) {
         nees.AddTrial(truth, est, cov);
         for (const auto& [robot, s] : PerRobotErrors(errors)) per_robot[{v + "/" + e, robot}].push_back(s);
       }
-      groups.push_back({v, e, stats.Rows()});
+      groups.push_back({v, e, stats.Rows(), stats.TeamRows()});
       if (!nees.empty()) {
         const std::string csv = NeesCsv(nees.AllRows(), "variant,estimator,", v + "," + e + ",");
         nees_csv += nees_csv.empty() ? csv : csv.substr(csv.find('\n') + 1);
@@ -145,6 +145,7 @@ std::string AggregateBatch(const BatchRequest& request) {
   const long trials = static_cast<long>(request.trials.size());
   const std::string md = SummaryMarkdown(groups, request.table_robot, steps, trials);
   WriteFileAtomic(request.out / "summary.csv", SummaryCsv(groups));
+  WriteFileAtomic(request.out / "team.csv", TeamCsv(groups));
   if (!nees_csv.empty()) WriteFileAtomic(request.out / "nees.csv", nees_csv);
   WriteFileAtomic(request.out / "summary.md", md);
   WriteFileAtomic(request.out / "summary.tex", SummaryLatex(groups, request.table_robot, steps));
@@ -165,8 +166,10 @@ std::string AggregateBatch(const BatchRequest& request) {
   WriteFileAtomic(request.out / "robots.md", RobotsMarkdown(robots, trials));
   // The bound of the first variant whose sets carry covariances, drawn on std.png and in crlb.csv.
   std::map<int, double> crlb;
-  for (const auto& v : request.variants)
-    if (crlb.empty() && v.find("landmarks") == std::string::npos) crlb = BatchCrlb(request, v);
+  if (request.crlb) {
+    for (const auto& v : request.variants)
+      if (crlb.empty() && v.find("landmarks") == std::string::npos) crlb = BatchCrlb(request, v);
+  }
   if (!crlb.empty()) {
     std::string csv = "k,robot,position\n";
     for (const auto& [k, b] : crlb) csv += std::to_string(k) + "," + std::to_string(request.table_robot) + "," + FormatDouble(b) + "\n";

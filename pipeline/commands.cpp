@@ -96,7 +96,8 @@ EstimateReport RunEstimate(const EstimateRequest& request, const CommandIo& io) 
   if (result.smoothed) WritePoseTable(BesidePath(request.out, "smoothed.csv"), *result.smoothed);
 
   // Solve and channel totals; per-step channel counts go to .comm.csv.
-  long solves = 0, iterations = 0, messages = 0, numbers = 0, gated = 0;
+  long solves = 0, iterations = 0, linear_iterations = 0, messages = 0, numbers = 0, gated = 0, operations = 0;
+  bool any_operations = false;
   double max_gradient = 0, max_numbers_per_message = 0;
   std::map<std::string_view, long> terminations;
   bool any_comm = false;
@@ -105,6 +106,7 @@ EstimateReport RunEstimate(const EstimateRequest& request, const CommandIo& io) 
     gated += s.landmarks_gated;
     for (const SolveSummary& ss : s.solves) {
       iterations += ss.iterations;
+      linear_iterations += ss.linear_iterations;
       ++terminations[ToString(ss.termination)];
       max_gradient = std::max(max_gradient, ss.final_gradient_norm);
     }
@@ -117,14 +119,26 @@ EstimateReport RunEstimate(const EstimateRequest& request, const CommandIo& io) 
       }
     }
     any_comm = any_comm || !s.sent.empty();
+    for (const auto& [robot, ops] : s.operations) operations += ops;
+    any_operations = any_operations || !s.operations.empty();
   }
   if (any_comm) {
     report.comm = BesidePath(request.out, "comm.csv");
-    std::string text = "k,robot,messages,numbers\n";
+    std::string text = "k,robot,messages,numbers,operations\n";
     CsvLineWriter w(&text);
     for (std::size_t k = 0; k < result.steps.size(); ++k) {
-      for (const auto& [robot, c] : result.steps[k].sent) {
-        w.Int(static_cast<long>(k)).Int(robot).Int(c.messages).Int(c.numbers).End();
+      const StepOutput& s = result.steps[k];
+      for (const auto& [robot, c] : s.sent) {
+        w.Int(static_cast<long>(k)).Int(robot).Int(c.messages).Int(c.numbers);
+        const auto ops = s.operations.find(robot);
+        if (ops != s.operations.end()) {
+          w.Int(ops->second);
+        } else if (any_operations) {
+          w.Int(0);  // counted, and this robot computed nothing this step
+        } else {
+          w.Empty();  // not counted by this estimator
+        }
+        w.End();
       }
     }
     WriteFileAtomic(*report.comm, text);
@@ -147,6 +161,7 @@ EstimateReport RunEstimate(const EstimateRequest& request, const CommandIo& io) 
     << "wall_time_s: " << FormatDouble(report.seconds) << "\n"
     << "solves: " << solves << "\n"
     << "iterations: " << iterations << "\n"
+    << "linear_iterations: " << linear_iterations << "  # inner iterations, where counted (dmap: DCG)\n"
     << "max_final_gradient_norm: " << FormatDouble(max_gradient) << "\n"
     << "terminations:";
   if (terminations.empty()) y << " {}";
@@ -157,7 +172,8 @@ EstimateReport RunEstimate(const EstimateRequest& request, const CommandIo& io) 
       << "  messages: " << messages << "\n"
       << "  numbers: " << numbers << "\n"
       << "  max_numbers_per_message: " << FormatDouble(max_numbers_per_message)
-      << "  # one message per neighbour per step; Sec. 4.1 bounds it by 15\n";
+      << "  # drpgo: one message per neighbour per step; Sec. 4.1 bounds it by 15\n";
+    if (any_operations) y << "  operations: " << operations << "  # arithmetic operations, all robots (team.h)\n";
   }
   report.summary = BesidePath(request.out, "summary.yaml");
   WriteFileAtomic(report.summary, y.str());

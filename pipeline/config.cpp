@@ -86,10 +86,13 @@ void StudyOptions::Validate() const {
   if (estimators.empty()) fail("estimators must not be empty");
   for (const auto& e : estimators) GetEstimator(e);
   if (variants.empty()) fail("variants must not be empty");
-  if (robot < 1) fail("robot must be >= 1");
+  if (robot < 0) fail("robot must be >= 1, or 0 for the whole team");
   if (bootstrap < 0) fail("bootstrap must be >= 0");
+  if (plot_every < 1) fail("plot_every must be >= 1");
   for (const auto& m : metrics) {
-    if (m != "bias" && m != "std" && m != "rms") fail("metrics must be bias, std or rms, not '" + m + "'");
+    if (m != "bias" && m != "std" && m != "rms" && m != "rot_rms")
+      fail("metrics must be bias, std, rms or rot_rms, not '" + m + "'");
+    if (robot == 0 && (m == "bias" || m == "std")) fail("robot 0 (the whole team) has the metrics rms and rot_rms only");
   }
 }
 

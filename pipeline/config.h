@@ -48,10 +48,12 @@ struct StudyOptions {
   std::vector<std::string> values;            // its values (one run each)
   std::vector<std::string> estimators = DefaultEstimators();  // registered names (estimate/registry.h)
   std::vector<std::string> variants{"as-is"}; // as batch: as-is or pose-row projections
-  int robot = 1;                              // the robot plotted and tabulated
+  int robot = 1;                              // the robot plotted and tabulated; 0: the whole team (RMS over robots)
   std::vector<int> table_steps;               // steps of summary.md; empty = 0, K/4, ..., K
-  std::vector<std::string> metrics{"bias", "std"};  // plots: bias, std, rms
+  std::vector<std::string> metrics{"bias", "std"};  // plots: bias, std, rms, rot_rms (orientation, rad)
   int bootstrap = 200;                        // bootstrap replicates of the 95% intervals
+  int plot_every = 1;                         // plot every this many steps (and the last)
+  bool crlb = true;                           // compute and draw the filtering CRLB (batch.h)
 
   void Validate() const;
   void VisitFields(FieldVisitor& v) {
@@ -66,6 +68,8 @@ struct StudyOptions {
     v("table_steps", table_steps);
     v("metrics", metrics);
     v("bootstrap", bootstrap);
+    v("plot_every", plot_every);
+    v("crlb", crlb);
   }
 };
 StudyOptions LoadStudyOptions(const std::filesystem::path& config);

@@ -32,8 +32,11 @@ fs::path FindStudyConfig(const std::string& name) {
   std::error_code ec;
   if (fs::is_regular_file(name, ec)) return name;
   std::string file = name;
-  const std::string prefix = "knuth2013-";
-  if (file.rfind(prefix, 0) == 0) file = "knuth2013/" + file.substr(prefix.size());
+  // PAPER-FIG names configs/PAPER/FIG.yaml (knuth2013-fig4, nerurkar2009-fig5, ...).
+  for (const std::string paper : {"knuth2013", "nerurkar2009"}) {
+    const std::string prefix = paper + "-";
+    if (file.rfind(prefix, 0) == 0) file = paper + "/" + file.substr(prefix.size());
+  }
   if (fs::path(file).extension() != ".yaml") file += ".yaml";
   const std::vector<fs::path> candidates = {fs::path(MRLOC_CONFIG_DIR) / file, fs::path("configs") / file};
   for (const auto& c : candidates) {
@@ -51,17 +54,32 @@ struct SummaryRow {
   int k = 0, robot = 0;
   long n = 0;
   double bias = NAN, bias_lo = NAN, bias_hi = NAN, std = NAN, std_lo = NAN, std_hi = NAN, rms = NAN,
-         rms_lo = NAN, rms_hi = NAN;
+         rms_lo = NAN, rms_hi = NAN, rot_rms = NAN, rot_rms_lo = NAN, rot_rms_hi = NAN;
 };
 
 std::vector<SummaryRow> ReadBatchSummary(const fs::path& path, const std::string& value) {
   CsvReader r(path, {"variant", "estimator", "k", "robot", "n", "bias", "bias_lo", "bias_hi", "std",
-                     "std_lo", "std_hi", "rms", "rms_lo", "rms_hi"});
+                     "std_lo", "std_hi", "rms", "rms_lo", "rms_hi", "rot_rms", "rot_rms_lo", "rot_rms_hi"});
   std::vector<SummaryRow> rows;
   auto d = [&](std::size_t c) { return r.Empty(c) ? NAN : r.Double(c); };
   while (r.Next()) {
     rows.push_back({value, std::string(r.Str(0)), std::string(r.Str(1)), r.Int(2), r.Int(3), r.Int(4), d(5), d(6),
-                    d(7), d(8), d(9), d(10), d(11), d(12), d(13)});
+                    d(7), d(8), d(9), d(10), d(11), d(12), d(13), d(14), d(15), d(16)});
+  }
+  return rows;
+}
+
+// Batch's team.csv as rows of robot 0 (the whole team; only the RMS columns).
+std::vector<SummaryRow> ReadBatchTeam(const fs::path& path, const std::string& value) {
+  CsvReader r(path, {"variant", "estimator", "k", "n", "rms", "rms_lo", "rms_hi", "rot_rms", "rot_rms_lo", "rot_rms_hi"});
+  std::vector<SummaryRow> rows;
+  auto d = [&](std::size_t c) { return r.Empty(c) ? NAN : r.Double(c); };
+  while (r.Next()) {
+    SummaryRow row;
+    row.value = value, row.variant = r.Str(0), row.estimator = r.Str(1), row.k = r.Int(2), row.robot = 0;
+    row.n = r.Int(3);
+    row.rms = d(4), row.rms_lo = d(5), row.rms_hi = d(6), row.rot_rms = d(7), row.rot_rms_lo = d(8), row.rot_rms_hi = d(9);
+    rows.push_back(row);
   }
   return rows;
 }
@@ -130,7 +148,8 @@ ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& i
     batch.bootstrap = study.bootstrap;
     batch.seed = static_cast<std::uint64_t>(study.seed);
     batch.table_steps = study.table_steps;
-    batch.table_robot = study.robot;
+    batch.table_robot = std::max(study.robot, 1);
+    batch.crlb = study.crlb;
     const BatchReport b = RunBatch(batch, io);
     if (!b.failures.empty()) {
       throw std::runtime_error(std::to_string(b.failures.size()) + " runs failed in " + batch.out.string() +
@@ -138,6 +157,10 @@ ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& i
     }
     const auto rows = ReadBatchSummary(batch.out / "summary.csv", value);
     all.insert(all.end(), rows.begin(), rows.end());
+    if (study.robot == 0) {  // the whole team: batch's team.csv, as rows of robot 0
+      const auto team = ReadBatchTeam(batch.out / "team.csv", value);
+      all.insert(all.end(), team.begin(), team.end());
+    }
     if (auto bound = ReadBatchCrlb(batch.out / "crlb.csv")) {
       bound->label = (label.empty() ? "" : label + " ") + bound->label;
       crlb.push_back(std::move(*bound));
@@ -146,13 +169,16 @@ ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& i
 
   // Combined summary.
   std::string csv = (study.sweep.empty() ? std::string("value") : study.sweep) +
-                    ",variant,estimator,k,robot,n,bias,bias_lo,bias_hi,std,std_lo,std_hi,rms,rms_lo,rms_hi\n";
+                    ",variant,estimator,k,robot,n,bias,bias_lo,bias_hi,std,std_lo,std_hi,rms,rms_lo,rms_hi,rot_rms,"
+                    "rot_rms_lo,rot_rms_hi\n";
   CsvLineWriter w(&csv);
   int last_step = 0;
   for (const auto& r : all) {
     last_step = std::max(last_step, r.k);
     w.Str(r.value).Str(r.variant).Str(r.estimator).Int(r.k).Int(r.robot).Int(r.n);
-    for (double v : {r.bias, r.bias_lo, r.bias_hi, r.std, r.std_lo, r.std_hi, r.rms, r.rms_lo, r.rms_hi}) w.Str(Cell(v));
+    for (double v : {r.bias, r.bias_lo, r.bias_hi, r.std, r.std_lo, r.std_hi, r.rms, r.rms_lo, r.rms_hi, r.rot_rms,
+                     r.rot_rms_lo, r.rot_rms_hi})
+      w.Str(Cell(v));
     w.End();
   }
   WriteFileAtomic(report.out / "summary.csv", csv);
@@ -161,11 +187,12 @@ ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& i
   // is drawn once, for the first value, unless the sweep changes the robots' motion.
   const bool dr_once = study.sweep == "type" || study.sweep == "meas_kappa" || study.sweep == "range" ||
                        study.sweep == "drop_fraction" || study.sweep == "meas_trans_sigma";
-  std::map<std::string, std::pair<std::vector<double>, std::array<std::vector<double>, 3>>> curves;
+  std::map<std::string, std::pair<std::vector<double>, std::array<std::vector<double>, 4>>> curves;
   std::vector<std::string> order;
   auto no_inter_robot = [](const std::string& e) { return !GetEstimator(e).traits.uses_inter_robot; };
   for (const auto& r : all) {
     if (r.robot != study.robot) continue;
+    if (r.k % study.plot_every != 0 && r.k != last_step) continue;
     if (dr_once && no_inter_robot(r.estimator) && r.value != values.front()) continue;
     std::string label = r.estimator;
     if (r.variant != "as-is") label = r.variant + " " + label;
@@ -176,9 +203,14 @@ ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& i
     c.second[0].push_back(r.bias);
     c.second[1].push_back(r.std);
     c.second[2].push_back(r.rms);
+    c.second[3].push_back(r.rot_rms);
   }
   const std::map<std::string, std::pair<int, std::string>> metric = {
-      {"bias", {0, "bias ||E[e]|| [m]"}}, {"std", {1, "std sqrt(tr Cov e) [m]"}}, {"rms", {2, "RMS [m]"}}};
+      {"bias", {0, "bias ||E[e]|| [m]"}},
+      {"std", {1, "std sqrt(tr Cov e) [m]"}},
+      {"rms", {2, "RMS position error [m]"}},
+      {"rot_rms", {3, "RMS orientation error [rad]"}}};
+  const std::string who = study.robot == 0 ? std::string("every robot") : "robot " + std::to_string(study.robot);
   for (const std::string& m : study.metrics) {
     std::vector<PlotSeries> series;
     for (const auto& label : order) {
@@ -187,25 +219,36 @@ ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& i
     }
     if (m == "std") series.insert(series.end(), crlb.begin(), crlb.end());
     WriteLinePlot(report.out / (m + ".png"), series,
-                  {study.title + " - robot " + std::to_string(study.robot) + ", " + std::to_string(study.trials) +
-                       " trials",
+                  {study.title + " - " + who + ", " + std::to_string(study.trials) + " trials",
                    "step k", metric.at(m).second, 900, 560});
   }
 
   // Table.
   const std::vector<int> steps = study.table_steps.empty() ? DefaultTableSteps(last_step) : study.table_steps;
   const std::set<int> wanted(steps.begin(), steps.end());
-  std::string md = "## " + study.title + "\n\nRobot " + std::to_string(study.robot) + ", position error over " +
-                   std::to_string(study.trials) + " trials per curve, with 95% bootstrap intervals.\n\n";
-  md += "| curve | k | bias [m] | std [m] | RMS [m] |\n|---|---:|---:|---:|---:|\n";
+  std::string md;
   char buf[400];
+  if (study.robot == 0) {
+    md = "## " + study.title + "\n\nEvery robot: RMS over the robots and " + std::to_string(study.trials) +
+         " trials per curve, with 95% bootstrap intervals.\n\n"
+         "| curve | k | RMS position [m] | RMS orientation [rad] |\n|---|---:|---:|---:|\n";
+  } else {
+    md = "## " + study.title + "\n\nRobot " + std::to_string(study.robot) + ", position error over " +
+         std::to_string(study.trials) + " trials per curve, with 95% bootstrap intervals.\n\n"
+         "| curve | k | bias [m] | std [m] | RMS [m] |\n|---|---:|---:|---:|---:|\n";
+  }
   for (const auto& r : all) {
     if (r.robot != study.robot || !wanted.count(r.k)) continue;
     std::string label = (r.value.empty() ? "" : study.sweep + "=" + r.value + " ") +
                         (r.variant == "as-is" ? "" : r.variant + " ") + r.estimator;
-    std::snprintf(buf, sizeof buf, "| %s | %d | %.3g [%.3g, %.3g] | %.3g [%.3g, %.3g] | %.3g [%.3g, %.3g] |\n",
-                  label.c_str(), r.k, r.bias, r.bias_lo, r.bias_hi, r.std, r.std_lo, r.std_hi, r.rms, r.rms_lo,
-                  r.rms_hi);
+    if (study.robot == 0) {
+      std::snprintf(buf, sizeof buf, "| %s | %d | %.3g [%.3g, %.3g] | %.3g [%.3g, %.3g] |\n", label.c_str(), r.k, r.rms,
+                    r.rms_lo, r.rms_hi, r.rot_rms, r.rot_rms_lo, r.rot_rms_hi);
+    } else {
+      std::snprintf(buf, sizeof buf, "| %s | %d | %.3g [%.3g, %.3g] | %.3g [%.3g, %.3g] | %.3g [%.3g, %.3g] |\n",
+                    label.c_str(), r.k, r.bias, r.bias_lo, r.bias_hi, r.std, r.std_lo, r.std_hi, r.rms, r.rms_lo,
+                    r.rms_hi);
+    }
     md += buf;
   }
   report.markdown = md;

@@ -97,6 +97,12 @@ SO3 RotationNoise(RotationNoiseModel model, double sigma, double kappa, std::mt1
   return SO3::Exp(sigma * Vec3(n(rng), n(rng), n(rng)));
 }
 
+// d + n, n ~ N(0, distance_sigma² + (distance_fraction·d)²), clamped at 0.
+DistanceMeasurement NoisyDistance(const SimOptions& o, double d, std::mt19937_64& rng) {
+  std::normal_distribution<double> n(0, 1);
+  const double sigma = o.distance_fraction > 0 ? std::hypot(o.distance_sigma, o.distance_fraction * d) : o.distance_sigma;
+  return DistanceMeasurement{std::max(0.0, d + sigma * n(rng))};
+}
 Vec3 Gauss3(double sigma, std::mt19937_64& rng) {
   std::normal_distribution<double> n(0, sigma > 0 ? sigma : 1);
   return sigma > 0 ? Vec3(n(rng), n(rng), n(rng)) : Vec3::Zero();
@@ -117,8 +123,10 @@ void SimOptions::Validate() const {
   if (!(drop_fraction >= 0 && drop_fraction <= 1)) fail("drop_fraction must be in [0, 1]");
   if (measurement_every < 1) fail("measurement_every must be >= 1");
   if (!(odom_kappa > 0) || !(meas_kappa > 0)) fail("odom_kappa and meas_kappa must be > 0");
+  if (with_distance && type != MeasurementType::kBearing) fail("with_distance needs type: bearing");
   for (double s : {odom_rot_sigma, odom_trans_sigma, meas_rot_sigma, meas_trans_sigma, distance_sigma,
-                   initial_rot_sigma, initial_trans_sigma}) {
+                   initial_rot_sigma, initial_trans_sigma, odom_speed_fraction, odom_yaw_rate_sigma,
+                   distance_fraction}) {
     if (!(s >= 0) || !std::isfinite(s)) fail("noise standard deviations must be finite and >= 0");
   }
 }
@@ -167,11 +175,28 @@ Mat6 PoseCovariance(double trans_var, double rot_var) {
 // isotropic. A rotation R·ΔR is φ = Log(ΔR) exactly. A bearing Exp(φ)τ moves by φ × τ, whose
 // tangent part is isotropic: var·I₂. A file whose noise has a zero variance gets none (its
 // matrix would be singular); initial.csv gets one only when its pose is noisy.
-void AttachCovariances(const SimOptions& o, MeasurementSet* set) {
+//
+// The velocity-proportional odometry noise adds (σ_v·dt)² along body x of the previous frame to
+// the translation's δ (so Cov(ρ) = Rᵀ Σ_δ R with R the row's rotation) and (σ_ω·dt)² about body z
+// to the rotation's. A distance's variance is distance_sigma² + (distance_fraction·d)², d true.
+void AttachCovariances(const SimOptions& o, const PoseTable& truth, MeasurementSet* set) {
   const double odom_t = o.odom_trans_sigma * o.odom_trans_sigma;
   const double odom_r = RotationVariance(o, o.odom_rot_sigma, o.odom_kappa);
-  if (odom_t > 0 && odom_r > 0)
-    for (InterTimeRow& r : set->inter_time) r.cov = PoseCovariance(odom_t, odom_r);
+  if (odom_t > 0 && odom_r > 0) {
+    for (InterTimeRow& r : set->inter_time) {
+      Mat6 c = PoseCovariance(odom_t, odom_r);
+      if (o.odom_speed_fraction > 0 || o.odom_yaw_rate_sigma > 0) {
+        const SE3 T = truth.at({r.robot, r.k - 1}).Inverse() * truth.at({r.robot, r.k});
+        const double sv = o.odom_speed_fraction * T.translation().norm(), sw = o.odom_yaw_rate_sigma * o.dt;
+        Mat3 S = Mat3::Identity() * odom_t;
+        S(0, 0) += sv * sv;
+        const Mat3 R = r.T_prev_curr.rotation().matrix();
+        c.topLeftCorner<3, 3>() = R.transpose() * S * R;
+        c(5, 5) += sw * sw;
+      }
+      r.cov = c;
+    }
+  }
   const double meas_t = o.meas_trans_sigma * o.meas_trans_sigma;
   const double meas_r = RotationVariance(o, o.meas_rot_sigma, o.meas_kappa);
   Covariance meas = Covariance::Zero(1, 1);
@@ -182,8 +207,17 @@ void AttachCovariances(const SimOptions& o, MeasurementSet* set) {
     case MeasurementType::kBearing: meas = Covariance::Identity(2, 2) * meas_r; break;
     case MeasurementType::kDistance: meas = Covariance::Identity(1, 1) * (o.distance_sigma * o.distance_sigma); break;
   }
-  if (meas.diagonal().minCoeff() > 0)
-    for (InterRobotRow& r : set->inter_robot) r.cov = meas;
+  const Covariance distance = Covariance::Identity(1, 1) * (o.distance_sigma * o.distance_sigma);
+  for (InterRobotRow& r : set->inter_robot) {
+    const bool is_distance = TypeOf(r.z) == MeasurementType::kDistance;
+    Covariance c = meas;
+    if (is_distance) c = distance;
+    if (is_distance && o.distance_fraction > 0) {
+      const double d = (truth.at({r.observer, r.k}).translation() - truth.at({r.target, r.k}).translation()).norm();
+      c(0, 0) += (o.distance_fraction * d) * (o.distance_fraction * d);
+    }
+    if (c.diagonal().minCoeff() > 0) r.cov = c;
+  }
   const double init_t = o.initial_trans_sigma * o.initial_trans_sigma, init_r = o.initial_rot_sigma * o.initial_rot_sigma;
   if (init_t > 0 && init_r > 0)
     for (const auto& [robot, T] : set->initial) set->initial_cov[robot] = PoseCovariance(init_t, init_r);
@@ -209,8 +243,14 @@ MeasurementSet Simulate(const SimOptions& o, std::uint64_t seed) {
     if (k > 0) {
       for (int i = 1; i <= o.robots; ++i) {
         const SE3 T = truth[{i, k - 1}].Inverse() * truth[{i, k}];
-        const SO3 dR = RotationNoise(o.rotation_noise, o.odom_rot_sigma, o.odom_kappa, rng);
-        set.inter_time.push_back({k, i, SE3(T.rotation() * dR, T.translation() + Gauss3(o.odom_trans_sigma, rng)), 0, {}});
+        SO3 dR = RotationNoise(o.rotation_noise, o.odom_rot_sigma, o.odom_kappa, rng);
+        Vec3 dt = Gauss3(o.odom_trans_sigma, rng);
+        if (o.odom_speed_fraction > 0 || o.odom_yaw_rate_sigma > 0) {  // Nerurkar et al. 2009, Sec. VI
+          std::normal_distribution<double> n(0, 1);
+          dt.x() += o.odom_speed_fraction * T.translation().norm() * n(rng);
+          dR = dR * SO3::Exp(Vec3(0, 0, o.odom_yaw_rate_sigma * o.dt * n(rng)));
+        }
+        set.inter_time.push_back({k, i, SE3(T.rotation() * dR, T.translation() + dt), 0, {}});
       }
     }
     for (int i = 1; i <= o.robots; ++i) {
@@ -239,17 +279,19 @@ MeasurementSet Simulate(const SimOptions& o, std::uint64_t seed) {
             z = BearingMeasurement{(RotationNoise(o.rotation_noise, o.meas_rot_sigma, o.meas_kappa, rng) * tau).normalized()};
             break;
           }
-          case MeasurementType::kDistance: {
-            std::normal_distribution<double> n(0, 1);
-            z = DistanceMeasurement{std::max(0.0, T_ij.translation().norm() + o.distance_sigma * n(rng))};
-            break;
-          }
+          case MeasurementType::kDistance: z = NoisyDistance(o, T_ij.translation().norm(), rng); break;
         }
         set.inter_robot.push_back({k, i, j, z, 0, {}});
+        if (o.with_distance) {
+          InterRobotRow d;
+          d.k = k, d.observer = i, d.target = j;
+          d.z = NoisyDistance(o, T_ij.translation().norm(), rng);
+          set.inter_robot.push_back(std::move(d));
+        }
       }
     }
   }
-  AttachCovariances(o, &set);
+  AttachCovariances(o, truth, &set);
   set.truth = std::move(truth);
   const auto f = [](double v) { return FormatDouble(v); };
   std::ostringstream meta;
@@ -272,8 +314,14 @@ MeasurementSet Simulate(const SimOptions& o, std::uint64_t seed) {
        << "  meas_trans_sigma: " << f(o.meas_trans_sigma) << "\n"
        << "  distance_sigma: " << f(o.distance_sigma) << "\n"
        << "  initial_rot_sigma: " << f(o.initial_rot_sigma) << "\n"
-       << "  initial_trans_sigma: " << f(o.initial_trans_sigma) << "\n"
-       << "range: " << f(o.range) << "\n"
+       << "  initial_trans_sigma: " << f(o.initial_trans_sigma) << "\n";
+  if (o.odom_speed_fraction > 0 || o.odom_yaw_rate_sigma > 0 || o.distance_fraction > 0) {
+    meta << "  odom_speed_fraction: " << f(o.odom_speed_fraction) << "\n"
+         << "  odom_yaw_rate_sigma: " << f(o.odom_yaw_rate_sigma) << "\n"
+         << "  distance_fraction: " << f(o.distance_fraction) << "\n";
+  }
+  if (o.with_distance) meta << "with_distance: true\n";
+  meta << "range: " << f(o.range) << "\n"
        << "drop_fraction: " << f(o.drop_fraction) << "\n"
        << "neighbour_seed: " << o.neighbour_seed << "\n"
        << "measurement_every: " << o.measurement_every << "\n"

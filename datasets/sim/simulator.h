@@ -17,7 +17,11 @@
 // Noise: a measured rotation is the true one right-multiplied by a noise rotation, drawn either
 // from VMF(identity, κ) on unit quaternions (Wood's exact sampler, vmf.h) or as Exp(n) with
 // Gaussian n. Translations get additive Gaussian noise. A bearing is rotated by a noise rotation
-// of the inter-robot model, and a distance gets Gaussian noise (then clamped at 0).
+// of the inter-robot model, and a distance gets Gaussian noise (then clamped at 0). For the
+// distributed MAP paper's setting (Nerurkar et al. 2009, Sec. VI: σ_v = 2 % v, σ_ω = 1°/s,
+// σ_d = 2 % d, distance and bearing to every robot) the noise can also grow with the speed and the
+// distance (odom_speed_fraction, odom_yaw_rate_sigma, distance_fraction), and a bearing row can
+// come with a distance row (with_distance). Each row's covariance is the one it was drawn with.
 //
 // Randomness comes from three streams: the noise of each trial (its seed), the drop pattern and
 // the random paths. The last two can be held fixed across trials (`neighbour_seed`,
@@ -77,6 +81,11 @@ struct SimOptions {
   double odom_trans_sigma = 0.01;   // m per axis, inter-time translation noise
   double meas_trans_sigma = 0.01;   // m per axis, inter-robot translation noise
   double distance_sigma = 0.01;     // m, inter-robot distance noise
+  // The velocity-proportional noise of Nerurkar et al. (2009), Sec. VI (0: off):
+  double odom_speed_fraction = 0;   // σ_v = this·v: noise σ_v·dt along body x of each inter-time translation
+  double odom_yaw_rate_sigma = 0;   // σ_ω (rad/s): noise σ_ω·dt about body z of each inter-time rotation
+  double distance_fraction = 0;     // σ_d = this·d, combined with distance_sigma: sqrt(σ² + (this·d)²)
+  bool with_distance = false;       // type bearing: each bearing row also gets a distance row of the pair
   double initial_rot_sigma = 0;     // rad per axis, noise of initial.csv about the truth
   double initial_trans_sigma = 0;   // m per axis, noise of initial.csv about the truth
 
@@ -109,6 +118,10 @@ struct SimOptions {
     v("odom_trans_sigma", odom_trans_sigma);
     v("meas_trans_sigma", meas_trans_sigma);
     v("distance_sigma", distance_sigma);
+    v("odom_speed_fraction", odom_speed_fraction);
+    v("odom_yaw_rate_sigma", odom_yaw_rate_sigma);
+    v("distance_fraction", distance_fraction);
+    v("with_distance", with_distance);
     v("initial_rot_sigma", initial_rot_sigma);
     v("initial_trans_sigma", initial_trans_sigma);
   }

@@ -25,6 +25,20 @@ class SimulatedChannel {
     const int to = m.to;
     inbox_[to].push_back(std::move(m));
   }
+  // One transmission heard by every robot in `to` (a radio broadcast): counted once for the
+  // sender, as the distributed MAP paper counts a broadcast (Nerurkar et al. 2009, Sec. V-B).
+  // Each recipient receives a copy with `to` set to itself.
+  void Broadcast(Message m, const std::vector<int>& to) {
+    CommStats& c = sent_[m.from];
+    ++c.messages;
+    c.numbers += NumbersIn(m);
+    for (int robot : to) {
+      if (robot == m.from) continue;
+      Message copy = m;
+      copy.to = robot;
+      inbox_[robot].push_back(std::move(copy));
+    }
+  }
   // Messages delivered to `robot` since the last call, in sending order.
   std::vector<Message> Receive(int robot) {
     auto it = inbox_.find(robot);

@@ -28,22 +28,13 @@
 #include <map>
 
 #include "estimate/estimator.h"
-#include "estimate/graph/epgo_cost.h"
+#include "estimate/estimators/joint_filter.h"
 
 namespace mrloc {
 
-struct IekfOptions {
-  // rad; > 0: leave out landmark sightings further than this from the prediction's direction
-  // (graph/gate.h); 0: use every sighting
-  double landmark_gate = 0;
-  // m and rad per axis: the initial covariance of a robot whose initial pose has none (known)
-  double known_prior_sigma = CostOptions{}.known_prior_sigma;
-
-  void Validate() const;
-  void VisitFields(FieldVisitor& v) {
-    v("landmark_gate", landmark_gate);
-    v("known_prior_sigma", known_prior_sigma);
-  }
+// The landmark gate and the known prior's sigma (joint_filter.h).
+struct IekfOptions : JointFilterOptions {
+  void Validate() const { JointFilterOptions::Validate("iekf"); }
 };
 
 class Iekf final : public RegisteredEstimator<Iekf> {
@@ -60,19 +51,11 @@ class Iekf final : public RegisteredEstimator<Iekf> {
   StepOutput Step(const StepInput& in) override;
 
   // The joint error-state covariance, blocks in robot id order (for tests).
-  const Eigen::MatrixXd& P() const { return P_; }
+  const Eigen::MatrixXd& P() const { return filter_.P(); }
 
  private:
-  void Predict(const StepInput& in);
-  // One measurement edge (built by the caller as a 3-node graph's cost edge): update, inject, reset.
-  void Update(const CostEdge& e, int robot_u, int robot_v);
-  int Block(int robot) const { return 6 * index_.at(robot); }
-  QuatPose& X(int robot) { return x_[index_.at(robot)]; }
-
   IekfOptions options_;
-  std::map<int, int> index_;            // robot → its block in x_ and P_
-  std::vector<QuatPose> x_;             // by block
-  Eigen::MatrixXd P_;
+  JointPoseFilter filter_;  // the state, prediction and update (joint_filter.h)
 };
 
 }  // namespace mrloc

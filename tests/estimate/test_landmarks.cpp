@@ -221,7 +221,11 @@ class IgnoresLandmarks final : public Estimator {
   std::string Name() const override { return "ignores"; }
   EstimatorTraits Traits() const override { return {}; }
   void Reset(const Priors& priors) override { T_ = priors.T_0i; }
-  StepOutput Step(const StepInput&) override { return {T_, {}, {}, {}}; }
+  StepOutput Step(const StepInput&) override {
+    StepOutput out;
+    out.T_0i = T_;
+    return out;
+  }
 
  private:
   std::map<int, SE3> T_;

@@ -74,7 +74,7 @@ TEST(Tables, RunErrorTableHasARowPerEstimateAndDashesForMissingRobots) {
 }
 
 TEST(Tables, SummaryTablesShowTheChosenRobotAndSteps) {
-  GroupStatistics g{"pose", "rpgo", {}};
+  GroupStatistics g{"pose", "rpgo", {}, {}};
   for (int k = 0; k < 3; ++k)
     for (int robot = 1; robot <= 2; ++robot) {
       BootstrapStatistics::Row r;

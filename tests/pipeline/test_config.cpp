@@ -46,6 +46,7 @@ TEST(Config, RejectsUnknownKeysSectionsTypesAndInvalidValues) {
             "path, speed, radius, spacing, climb, amplitude, period, path_seed, range, drop_fraction, "
             "neighbour_seed, both_directions, measurement_every, type, rotation_noise, odom_rot_sigma, meas_rot_sigma, "
             "odom_kappa, meas_kappa, odom_trans_sigma, meas_trans_sigma, distance_sigma, "
+            "odom_speed_fraction, odom_yaw_rate_sigma, distance_fraction, with_distance, "
             "initial_rot_sigma, initial_trans_sigma)");
   test::WriteText(f, "simulate:\n  path: spiral\n");
   EXPECT_EQ(ErrorOf([&] { LoadSimulateOptions(f); }),
@@ -92,13 +93,16 @@ TEST(Config, EstimatorSectionsSetOptionsAndReportThem) {
 }
 
 TEST(Config, EstimatorRegistry) {
-  ASSERT_EQ(Estimators().size(), 7u);
+  ASSERT_EQ(Estimators().size(), 10u);
   EXPECT_EQ(Estimators()[0].name, "dr");
   EXPECT_FALSE(GetEstimator("dr").traits.uses_inter_robot);
   EXPECT_TRUE(GetEstimator("drpgo").traits.distributed);
   EXPECT_FALSE(GetEstimator("rpgo").traits.distributed);
   EXPECT_TRUE(GetEstimator("depgo").traits.distributed);
   EXPECT_FALSE(GetEstimator("epgo").traits.distributed);
+  EXPECT_TRUE(GetEstimator("dmap").traits.distributed);
+  EXPECT_TRUE(GetEstimator("dmap-approx").traits.gives_smoothed);
+  EXPECT_TRUE(GetEstimator("ekf").traits.gives_covariance);
   for (const EstimatorEntry& e : Estimators()) {
     const ConfiguredEstimator m = MakeEstimator(std::string(e.name), std::nullopt);
     EXPECT_EQ(m.estimator->Name(), e.name);  // the class's kName is the registered name

@@ -1,0 +1,77 @@
+// The joint error-state Kalman filter over every robot's pose, shared by iekf (iekf.h: one
+// measurement at a time) and ekf (ekf.h: all of a step's measurements in one update). The state,
+// error state, prediction, update, injection and reset are those derived in iekf.h:
+//   state   q_i (unit quaternion), t_i (frame 0) per robot; error e_i = [δt_i; δθ_i] with
+//           t = t̂ + δt, R = R̂·Exp(δθ) — the local coordinates of the weighted cost (cost.h);
+//   predict e ← F e + G ν, F = [I, −R̂[t_Û]×; 0, R_Ûᵀ], G = [R̂⁺, 0; 0, I];
+//   update  whitened residuals r and Jacobians H of the weighted cost's edges (unit noise):
+//           S = HPHᵀ + I, K = PHᵀS⁻¹, δ = −Kr, Joseph form, injection, and the attitude reset
+//           P ← Γ P Γᵀ, Γ_i = blockdiag(I, I − [½δθ_i]×).
+// Reported covariance: of ξ in T̂·Exp(ξ), Cov(ξ) = A P_ii Aᵀ, A = diag(R̂ᵀ, I).
+#pragma once
+
+#include <map>
+#include <span>
+#include <vector>
+
+#include "estimate/estimator.h"
+#include "estimate/graph/cost.h"
+#include "estimate/graph/epgo_cost.h"
+
+namespace mrloc {
+
+// The options iekf and ekf share (each names itself in Validate's messages).
+struct JointFilterOptions {
+  // rad; > 0: leave out landmark sightings further than this from the prediction's direction
+  // (graph/gate.h); 0: use every sighting
+  double landmark_gate = 0;
+  // m and rad per axis: the initial covariance of a robot whose initial pose has none (known)
+  double known_prior_sigma = CostOptions{}.known_prior_sigma;
+
+  // Throws UsageError naming the first bad field; `who` names the estimator.
+  void Validate(const char* who) const;
+  void VisitFields(FieldVisitor& v) {
+    v("landmark_gate", landmark_gate);
+    v("known_prior_sigma", known_prior_sigma);
+  }
+};
+
+// One measurement for an update: its whitened cost edge (variable 0 is robot_u, 1 robot_v) and
+// the robots at its ends; robot_v = 0 for a landmark (a known frame).
+struct FilterRow {
+  CostEdge edge;
+  int robot_u = 0;
+  int robot_v = 0;
+};
+
+// The whitened cost edge of a measurement z (covariance cov) from robot_u to robot_v, or to the
+// landmark p_0l when kind is kLandmark (BuildCost with covariance weighting, graph.h).
+FilterRow MakeFilterRow(int robot_u, int robot_v, const Measurement& z, bool landmark, int landmark_id,
+                        const Vec3& p_0l, const Covariance& cov);
+
+class JointPoseFilter {
+ public:
+  // Every robot's prior; a robot without a covariance gets known_prior_sigma² per axis.
+  void Reset(const Priors& priors, double known_prior_sigma);
+  // Composes each robot's inter-time row of step in.k (k > 0) and propagates P.
+  void Predict(const StepInput& in);
+  // One update with `rows` stacked, linearized at the current estimate.
+  void Update(std::span<const FilterRow> rows);
+  bool Has(int robot) const { return index_.count(robot) > 0; }
+  SE3 Pose(int robot) const { return x_[static_cast<std::size_t>(index_.at(robot))].ToSE3(); }
+  // Every robot's pose and covariance (of ξ in T̂·Exp(ξ)).
+  void Report(StepOutput* out) const;
+  // The joint error-state covariance, blocks in robot id order.
+  const Eigen::MatrixXd& P() const { return P_; }
+  // The rows of step in.k's landmark sightings, gated against the current estimate by `gate`
+  // (graph/gate.h); *gated receives how many were left out.
+  std::vector<FilterRow> LandmarkRows(const StepInput& in, double gate, long* gated) const;
+
+ private:
+  int Block(int robot) const { return 6 * index_.at(robot); }
+  std::map<int, int> index_;  // robot → its block
+  std::vector<QuatPose> x_;   // by block
+  Eigen::MatrixXd P_;
+};
+
+}  // namespace mrloc
