@@ -2,12 +2,14 @@
 // G_i(k)) and one D-EPGO local solve (EPGO's LM) on identical G_i(k) with 1–4 neighbours, one
 // `epgo` and one `mrpt` step at k = 50, 100, 200, one `iekf` step for 2 and 5 robots, and of one `rpgo` step (a warm-started re-solve of G(k)) at
 // k = 50, 100 and 200, unit-weighted and weighted, on the simple simulator's 5-robot loops with
-// pose measurements.
+// pose measurements; and one `dmap` solve of a K = 10 window for 5, 10 and 18 robots in the
+// distributed MAP paper's setting.
 #include <benchmark/benchmark.h>
 
 #include <random>
 
 #include "datasets/sim/simulator.h"
+#include "estimate/estimators/dmap.h"
 #include "estimate/estimators/drpgo.h"
 #include "estimate/estimators/epgo.h"
 #include "estimate/estimators/iekf.h"
@@ -170,6 +172,73 @@ void BM_IekfStep(benchmark::State& state) {
   state.counters["updates"] = static_cast<double>(updates) / static_cast<double>(runs);
 }
 BENCHMARK(BM_IekfStep)->Arg(2)->Arg(5)->Unit(benchmark::kMicrosecond);
+
+// The paper's setting (configs/nerurkar2009/fig5.yaml) for N robots, shortened to the window.
+SimOptions Nerurkar2009(int robots) {
+  SimOptions o;
+  o.robots = robots;
+  o.steps = 9;
+  o.dt = 0.05;
+  o.path = SimPath::kSinusoid;
+  o.speed = 4;
+  o.spacing = 1.2;
+  o.climb = 0;
+  o.period = 10;
+  o.range = 1000;
+  o.drop_fraction = 0;
+  o.both_directions = true;
+  o.type = MeasurementType::kBearing;
+  o.with_distance = true;
+  o.odom_speed_fraction = 0.02;
+  o.odom_yaw_rate_sigma = 0.0174533;
+  o.odom_trans_sigma = 1e-3;
+  o.odom_rot_sigma = 1e-4;
+  o.meas_rot_sigma = 0.0174533;
+  o.distance_sigma = 0;
+  o.distance_fraction = 0.02;
+  return o;
+}
+
+// One dmap solve (Alg. 1 with the DCG) of a full window of K = 10 steps from dead reckoning, for
+// N = 5, 10, 18 robots; second argument 0: the paper's CG to 1e-12, 1: block Jacobi to 1e-8
+// (the reproduction's), 2: N iterations (dmap-approx). Counters: LM and DCG iterations, and the
+// operations and numbers sent per robot (the paper's O(K²N²) per robot).
+void BM_DmapSolve(benchmark::State& state) {
+  const int N = static_cast<int>(state.range(0));
+  const MeasurementSet set = Simulate(Nerurkar2009(N), 1);
+  const auto steps = set.RowsByStep();
+  DmapOptions o;
+  o.window = 0;
+  if (state.range(1) == 1) {
+    o.cg_preconditioner = DcgPreconditioner::kBlockJacobi;
+    o.cg_tolerance = 1e-8;
+  } else if (state.range(1) == 2) {
+    o.cg_iterations = -1;
+  }
+  DmapWindow base(o, {set.initial, set.initial_cov});
+  for (int k = 0; k < 10; ++k) base.AddStep({k, steps[static_cast<std::size_t>(k)]});
+  base.team().TakeOperations();
+  base.TakeSent();
+  double lm = 0, cg = 0, ops = 0, numbers = 0, runs = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    DmapWindow w = base;
+    state.ResumeTiming();
+    const SolveSummary s = w.Solve();
+    state.PauseTiming();
+    lm += s.iterations;
+    cg += static_cast<double>(s.linear_iterations);
+    for (const auto& [robot, n] : w.team().TakeOperations()) ops += static_cast<double>(n) / N;
+    for (const auto& [robot, c] : w.TakeSent()) numbers += static_cast<double>(c.numbers) / N;
+    ++runs;
+    state.ResumeTiming();
+  }
+  state.counters["lm_iterations"] = lm / runs;
+  state.counters["dcg_iterations"] = cg / runs;
+  state.counters["ops_per_robot"] = ops / runs;
+  state.counters["numbers_per_robot"] = numbers / runs;
+}
+BENCHMARK(BM_DmapSolve)->ArgsProduct({{5, 10, 18}, {0, 1, 2}})->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace
 }  // namespace mrloc

@@ -14,3 +14,11 @@ drpgo:
 rpgo:
   landmark_gate: 0.5        # rad, against the warm start
   weighting: covariance     # every residual whitened by its measurement's covariance
+dmap:
+  landmark_gate: 0.5        # rad, against the dead-reckoned new pose
+  cg_preconditioner: block_jacobi  # the same converged DCG solution in fewer iterations (docs/estimators.md)
+  cg_tolerance: 1e-8        # DCG to ||g|| <= 1e-8 ||e||
+dmap-approx:
+  landmark_gate: 0.5        # rad, as for dmap; the DCG stops after N iterations (the paper's approach 3)
+ekf:
+  landmark_gate: 0.5        # rad, against the prediction

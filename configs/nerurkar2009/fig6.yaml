@@ -5,7 +5,7 @@
 # estimators are mrloc's 3-D ones. Fig. 5 (nerurkar2009-fig5) is the same study in position: run both
 # with one --out to share the runs (docs/reproduction.md).
 study:
-  title: "Nerurkar 2009 Fig. 6: RMS orientation error, 18 robots"  # plot and table title
+  title: "Nerurkar 2009 Fig. 6: RMS orientation, 18 robots"  # plot and table title
   trials: 30                      # runs (paper)
   seed: 2009                      # master seed; trial t uses TrialSeed(seed, t) (mrloc)
   estimators: [dr, ekf, dmap, dmap-approx]  # approaches 1-3 of Sec. VI (paper), dead reckoning for reference (mrloc)
@@ -45,7 +45,7 @@ dmap:
   window: 10                      # K = 10 (paper)
   solve_every: 5                  # solve every 5 steps (paper)
   marginalize_every: 5            # marginalize every 5 steps (paper)
-  cg_preconditioner: block_jacobi # the same converged DCG solution in 4x fewer iterations (mrloc; paper: none)
+  cg_preconditioner: block_jacobi # the same converged DCG solution in 11-16x fewer iterations (mrloc; paper: none)
   cg_tolerance: 1e-8              # DCG to ||g|| <= 1e-8 ||e|| (mrloc: "to convergence")
 dmap-approx:
   window: 10                      # K = 10 (paper)

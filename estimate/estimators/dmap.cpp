@@ -7,6 +7,7 @@
 #include "estimate/common/error.h"
 #include "estimate/distributed/gauss_jordan.h"
 #include "estimate/estimators/local_graph.h"
+#include "estimate/graph/gate.h"
 
 namespace mrloc {
 
@@ -45,6 +46,7 @@ void DmapOptions::Validate(const char* who) const {
   if (!(relative_decrease >= 0) || !(relative_decrease < 1)) throw UsageError(w + ": relative_decrease must be in [0, 1)");
   if (max_iterations < 1) throw UsageError(w + ": max_iterations must be >= 1");
   if (!(known_prior_sigma > 0)) throw UsageError(w + ": known_prior_sigma must be > 0");
+  ValidateLandmarkGate(landmark_gate, who);
 }
 
 DmapWindow::DmapWindow(const DmapOptions& options, const Priors& priors) : options_(options), priors_(priors), team_([&] {
@@ -71,7 +73,7 @@ void DmapWindow::SetValues(const std::vector<SE3>& x) {
     for (SE3& T : step) T = x[v++];
 }
 
-void DmapWindow::AddStep(const StepInput& in) {
+long DmapWindow::AddStep(const StepInput& in) {
   MRLOC_CHECK(in.k == (x_.empty() ? 0 : last_step() + 1), "step " << in.k << " out of order");
   const std::vector<int>& ids = team_.robots();
   std::vector<SE3> poses(ids.size());
@@ -84,7 +86,9 @@ void DmapWindow::AddStep(const StepInput& in) {
   x_.push_back(std::move(poses));
   StoredStep stored;
   stored.inter_time.assign(in.rows.inter_time.begin(), in.rows.inter_time.end());
-  stored.landmark.assign(in.rows.landmark.begin(), in.rows.landmark.end());
+  const long gated = GateLandmarks(
+      in.rows.landmark, [&](int robot) -> const SE3& { return x_.back()[static_cast<std::size_t>(team_.Rank(robot))]; },
+      options_.landmark_gate, &stored.landmark);
   // Sec. V-A: each observer sends its measurements to their target; every robot that takes part
   // in a measurement broadcasts its new pose. A target stores what it receives.
   std::map<std::pair<int, int>, std::vector<InterRobotRow>> by_pair;
@@ -106,6 +110,7 @@ void DmapWindow::AddStep(const StepInput& in) {
     }
   }
   rows_.push_back(std::move(stored));
+  return gated;
 }
 
 PoseGraphCost DmapWindow::WindowCost() const {
@@ -360,8 +365,8 @@ void Dmap::Reset(const Priors& priors) { window_.emplace(options_, priors); }
 StepOutput Dmap::Step(const StepInput& in) {
   MRLOC_CHECK(window_, "Step before Reset");
   RequireCovariances(in, who_);
-  window_->AddStep(in);
   StepOutput out;
+  out.landmarks_gated = window_->AddStep(in);
   const bool full = options_.window > 0 && window_->steps() >= options_.window;
   if ((in.k + 1) % options_.solve_every == 0 || full) out.solves.push_back(window_->Solve());
   for (int robot : window_->robots()) out.T_0i[robot] = window_->Pose(robot, in.k);

@@ -70,6 +70,9 @@ struct DmapOptions {
   int max_iterations = 100;           // LM iterations (accepted or not) per solve
   // m and rad per axis: the prior of a robot whose initial pose has no covariance (known)
   double known_prior_sigma = CostOptions{}.known_prior_sigma;
+  // rad; > 0: leave out landmark sightings further than this from the direction predicted by the
+  // robot's dead-reckoned new pose (graph/gate.h); 0: use every sighting
+  double landmark_gate = 0;
 
   // Throws UsageError naming the first bad field; `who` names the estimator.
   void Validate(const char* who = "dmap") const;
@@ -84,6 +87,7 @@ struct DmapOptions {
     v("relative_decrease", relative_decrease);
     v("max_iterations", max_iterations);
     v("known_prior_sigma", known_prior_sigma);
+    v("landmark_gate", landmark_gate);
   }
 };
 
@@ -103,7 +107,8 @@ class DmapWindow {
   DmapWindow(const DmapOptions& options, const Priors& priors);
 
   // Adds step k (k = last_step() + 1): new poses by dead reckoning, the rows, the data messages.
-  void AddStep(const StepInput& in);
+  // Returns how many landmark sightings the gate left out.
+  long AddStep(const StepInput& in);
   // Alg. 1 over the window by the DCG.
   SolveSummary Solve();
   // Marginalizes the oldest `steps` steps (fewer than the window holds), one at a time.

@@ -224,6 +224,64 @@ TEST(Simulator, VmfOdometryNoiseHasTheRequestedConcentration) {
   EXPECT_NEAR(sum_w / n, VmfMeanResultantLength(400), 2e-4);
 }
 
+TEST(Simulator, VelocityAndRangeProportionalNoiseMatchesEachRowsCovariance) {
+  // The distributed MAP paper's noise (Nerurkar et al. 2009, Sec. VI): σ_v = 10 % v, σ_ω in
+  // rad/s, σ_d = 5 % d, with a bearing and a distance row per measured pair.
+  SimOptions o;
+  o.robots = 3;
+  o.steps = 400;
+  o.dt = 0.1;
+  o.path = SimPath::kSinusoid;
+  o.speed = 2;
+  o.climb = 0;
+  o.range = 100;
+  o.drop_fraction = 0;
+  o.type = MeasurementType::kBearing;
+  o.with_distance = true;
+  o.odom_speed_fraction = 0.1;
+  o.odom_yaw_rate_sigma = 0.05;
+  o.odom_trans_sigma = 0.002;
+  o.odom_rot_sigma = 0.001;
+  o.distance_sigma = 0.01;
+  o.distance_fraction = 0.05;
+  const MeasurementSet s = Simulate(o, 9);
+  // Odometry: ξ with T_true = T_meas·Exp(ξ) whitened by the row's covariance: χ² with 6 dof.
+  double chi2 = 0, x_var = 0;
+  for (const auto& r : s.inter_time) {
+    const SE3 T = s.truth->at({r.robot, r.k - 1}).Inverse() * s.truth->at({r.robot, r.k});
+    const Vec6 xi = (r.T_prev_curr.Inverse() * T).Log();
+    ASSERT_EQ(r.cov.rows(), 6);
+    chi2 += xi.dot(Mat6(r.cov).ldlt().solve(xi));
+    x_var += r.cov(0, 0);
+  }
+  const double n = static_cast<double>(s.inter_time.size());
+  EXPECT_NEAR(chi2 / n, 6.0, 0.4);  // standard error 3.46/√1200 = 0.1
+  // Along-track variance: (0.1 · 2 m/s · 0.1 s)² + 0.002² on average.
+  EXPECT_NEAR(x_var / n, 0.02 * 0.02 + 0.002 * 0.002, 0.2 * 0.02 * 0.02);
+  // Distances: one after each bearing, of the same pair, with σ² = 0.01² + (0.05 d)².
+  double chi2_d = 0;
+  long distances = 0;
+  for (std::size_t i = 0; i < s.inter_robot.size(); ++i) {
+    const InterRobotRow& r = s.inter_robot[i];
+    if (i % 2 == 0) {
+      EXPECT_EQ(TypeOf(r.z), MeasurementType::kBearing);
+      continue;
+    }
+    ASSERT_EQ(TypeOf(r.z), MeasurementType::kDistance);
+    EXPECT_EQ(r.observer, s.inter_robot[i - 1].observer);
+    EXPECT_EQ(r.target, s.inter_robot[i - 1].target);
+    EXPECT_EQ(r.k, s.inter_robot[i - 1].k);
+    const double d = (s.truth->at({r.target, r.k}).translation() - s.truth->at({r.observer, r.k}).translation()).norm();
+    EXPECT_NEAR(r.cov(0, 0), 0.01 * 0.01 + 0.05 * d * 0.05 * d, 1e-12);
+    const double e = std::get<DistanceMeasurement>(r.z).d_ij - d;
+    chi2_d += e * e / r.cov(0, 0);
+    ++distances;
+  }
+  EXPECT_NEAR(chi2_d / static_cast<double>(distances), 1.0, 0.12);  // standard error 1.41/√1203
+  o.type = MeasurementType::kDistance;
+  EXPECT_THROW(o.Validate(), UsageError);  // with_distance needs bearings
+}
+
 TEST(Simulator, ValidateNamesBadValues) {
   // Bad choices (path, type, rotation_noise) cannot be set: they are enums, rejected when read
   // (tests/pipeline/test_config.cpp).

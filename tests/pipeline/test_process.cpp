@@ -312,5 +312,21 @@ TEST_F(ProcessTest, VisualOdometryIsFusedByCovariance) {
   EXPECT_EQ(n, 10);
 }
 
+TEST_F(ProcessTest, RunsTheDistributedMapPapersEstimatorsByName) {
+  // The processed sets carry the cameras' and the odometry fusion's covariances, which dmap,
+  // dmap-approx and ekf need (they weight every row).
+  const fs::path d = Copy("dmap");
+  const auto r = RunMrloc("process " + Q(d) + " --out " + Q(d / "out") +
+                          " --estimators dr,dmap,dmap-approx,ekf --variants pose,distance");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* v : {"pose", "distance"}) {
+    for (const char* e : {"dmap", "dmap-approx", "ekf"}) {
+      const PoseTable est = ReadPoseTable(d / "out" / "estimates" / (std::string(v) + "_" + e + ".csv"));
+      EXPECT_EQ(est.size(), 2u * 11u) << v << " " << e;  // 2 robots, steps 0..10
+    }
+  }
+  EXPECT_NE(ReadText(d / "out" / "report.md").find("dmap-approx"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace mrloc
