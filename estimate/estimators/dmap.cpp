@@ -60,6 +60,11 @@ const SE3& DmapWindow::Pose(int robot, int k) const {
   return x_[static_cast<std::size_t>(k - first_)][static_cast<std::size_t>(team_.Rank(robot))];
 }
 
+void DmapWindow::SetPose(int robot, int k, const SE3& T) {
+  MRLOC_CHECK(k >= first_ && k <= last_step(), "step " << k << " not in the window " << first_ << ".." << last_step());
+  x_[static_cast<std::size_t>(k - first_)][static_cast<std::size_t>(team_.Rank(robot))] = T;
+}
+
 std::vector<SE3> DmapWindow::Values() const {
   std::vector<SE3> x;
   x.reserve(static_cast<std::size_t>(N() * steps()));

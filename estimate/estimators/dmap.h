@@ -118,7 +118,7 @@ class DmapWindow {
   int last_step() const { return first_ + static_cast<int>(x_.size()) - 1; }
   int steps() const { return static_cast<int>(x_.size()); }
   const SE3& Pose(int robot, int k) const;
-  void SetPose(int robot, int k, const SE3& T) { const_cast<SE3&>(Pose(robot, k)) = T; }
+  void SetPose(int robot, int k, const SE3& T);  // for tests
   Team& team() { return team_; }
   // What each robot sent since the last call (the team's linear algebra and the data messages).
   std::map<int, CommStats> TakeSent();

@@ -118,6 +118,35 @@ TEST(Dmap, MarginalizationGivesTheSchurComplement) {
   }
 }
 
+TEST(Dmap, MarginalizingAStepSendsTable2sMessages) {
+  // A complete pose graph (drop_fraction 0, both directions): A is dense, 6N × 6N. Each robot
+  // broadcasts its 6 pivot rows of [A B c_m] (Alg. 2) and sends one partial sum of f0 unless it
+  // is the root: O(N) numbers per robot (Table II), at most 6 rows of 12N + 1 entries.
+  for (int N : {2, 3, 5}) {
+    SimOptions o;
+    o.robots = N;
+    o.steps = 3;
+    o.range = 100;
+    o.drop_fraction = 0;
+    o.both_directions = true;
+    o.initial_trans_sigma = 0.05;
+    o.initial_rot_sigma = 0.02;
+    DmapWindow w = SolvedWindow(Simulate(o, 4), 3);
+    w.TakeSent();
+    w.team().TakeOperations();
+    w.Marginalize(1);
+    const auto sent = w.TakeSent();
+    const auto ops = w.team().TakeOperations();
+    for (int robot : w.robots()) {
+      const bool root = robot == w.robots().front();
+      EXPECT_EQ(sent.at(robot).messages, 6 + (root ? 0 : 1)) << N;
+      EXPECT_LE(sent.at(robot).numbers, 6L * (12 * N + 1) + 2) << N;
+      EXPECT_GT(sent.at(robot).numbers, 6L * 6 * N / 2) << N;  // at least half of A's rows
+      EXPECT_GT(ops.at(robot), 0);
+    }
+  }
+}
+
 TEST(Dmap, GradientOfTheWindowWithItsMarginalPriorMatchesFiniteDifferences) {
   DmapWindow w = SolvedWindow(SmallSet(MeasurementType::kBearing, 3, 8), 8);
   w.Marginalize(3);
