@@ -11,7 +11,7 @@ namespace {
 // One robot's DCG state.
 struct Agent {
   const RobotRows* share = nullptr;
-  Eigen::VectorXd g, z, s;         // its rows of g_m, z_m = M⁻¹g_m and s_m
+  Eigen::VectorXd g, z, s;         // its rows of g_m, z_m = M⁻¹g_m (preconditioned only) and s_m
   std::vector<Eigen::LLT<Mat6>> blocks;  // block Jacobi: its diagonal blocks of H + λI, factored
   Eigen::VectorXd s_full, dx;      // its copies of s_m (from the broadcasts) and of δx_m
 };
@@ -66,12 +66,8 @@ DcgResult DistributedConjugateGradient(const std::vector<RobotRows>& shares, int
       team->Count(robot(r), (local(r) / 6) * (72 + 36));
     }
   }
-  auto apply = [&](std::size_t r) {  // z = M⁻¹g (or g)
+  auto apply = [&](std::size_t r) {  // z = M⁻¹g
     Agent& a = agents[r];
-    if (!precondition) {
-      a.z = a.g;
-      return;
-    }
     a.z.resize(a.g.size());
     for (std::size_t b = 0; b < a.blocks.size(); ++b)
       a.z.segment<6>(6 * static_cast<long>(b)) = a.blocks[b].solve(Vec6(a.g.segment<6>(6 * static_cast<long>(b))));
@@ -104,7 +100,6 @@ DcgResult DistributedConjugateGradient(const std::vector<RobotRows>& shares, int
       gg = sums[0], gz = sums[1];
     } else {
       gg = gz = reduce([&](std::size_t r) { return Dot(agents[r].g, agents[r].g); });
-      for (std::size_t r = 0; r < agents.size(); ++r) agents[r].z = agents[r].g;
     }
     const bool converged = std::sqrt(gg) <= options.tolerance * std::sqrt(ee);
     const double beta = m == 0 ? 0 : gz / gg_prev;
@@ -116,7 +111,7 @@ DcgResult DistributedConjugateGradient(const std::vector<RobotRows>& shares, int
     gg_prev = gz;
     // Step 3: s_m = −z_m + β_m s_{m−1} (z_m = g_m without preconditioning).
     for (std::size_t r = 0; r < agents.size(); ++r) {
-      agents[r].s = -agents[r].z + beta * agents[r].s;
+      agents[r].s = -(precondition ? agents[r].z : agents[r].g) + beta * agents[r].s;
       team->Count(robot(r), 2 * local(r));
     }
     // Step 4a: s_mᵀg_m to the root.

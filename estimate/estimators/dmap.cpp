@@ -208,6 +208,7 @@ DmapWindow::Linearized DmapWindow::Linearize(const PoseGraphCost& cost, const st
       ops[rs] += 4 * kBlock * 6 * n_robots;
     }
   }
+  if (!jacobians) return L;  // the cost shares only
   L.rows.resize(static_cast<std::size_t>(n_robots));
   for (int r = 0; r < n_robots; ++r) {
     const std::size_t rs = static_cast<std::size_t>(r);
@@ -218,9 +219,7 @@ DmapWindow::Linearized DmapWindow::Linearize(const PoseGraphCost& cost, const st
     rows.H.resize(6 * steps(), n());
     rows.H.setFromTriplets(trip[rs].begin(), trip[rs].end());
     rows.e = std::move(e[rs]);
-  }
-  if (jacobians) {
-    for (int r = 0; r < n_robots; ++r) team_.Count(team_.robots()[static_cast<std::size_t>(r)], ops[static_cast<std::size_t>(r)]);
+    team_.Count(rows.robot, ops[rs]);
   }
   return L;
 }

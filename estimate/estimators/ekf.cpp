@@ -1,9 +1,6 @@
 #include "estimate/estimators/ekf.h"
 
-#include "estimate/common/check.h"
-#include "estimate/common/error.h"
 #include "estimate/estimators/local_graph.h"
-#include "estimate/graph/gate.h"
 
 namespace mrloc {
 
@@ -15,11 +12,7 @@ StepOutput Ekf::Step(const StepInput& in) {
   RequireCovariances(in, "ekf");
   if (in.k > 0) filter_.Predict(in);
   StepOutput out;
-  std::vector<FilterRow> rows;
-  for (const InterRobotRow& r : in.rows.inter_robot) {
-    MRLOC_CHECK(filter_.Has(r.observer) && filter_.Has(r.target), "unknown robot in a row of step " << in.k);
-    rows.push_back(MakeFilterRow(r.observer, r.target, r.z, false, 0, Vec3::Zero(), r.cov));
-  }
+  std::vector<FilterRow> rows = filter_.InterRobotRows(in);
   for (FilterRow& row : filter_.LandmarkRows(in, options_.landmark_gate, &out.landmarks_gated))
     rows.push_back(std::move(row));
   filter_.Update(rows);

@@ -1,9 +1,6 @@
 #include "estimate/estimators/iekf.h"
 
-#include "estimate/common/check.h"
-#include "estimate/common/error.h"
 #include "estimate/estimators/local_graph.h"
-#include "estimate/graph/gate.h"
 
 namespace mrloc {
 
@@ -14,11 +11,7 @@ void Iekf::Reset(const Priors& priors) { filter_.Reset(priors, options_.known_pr
 StepOutput Iekf::Step(const StepInput& in) {
   RequireCovariances(in, "iekf");
   if (in.k > 0) filter_.Predict(in);
-  for (const InterRobotRow& r : in.rows.inter_robot) {
-    MRLOC_CHECK(filter_.Has(r.observer) && filter_.Has(r.target), "unknown robot in a row of step " << in.k);
-    const FilterRow row = MakeFilterRow(r.observer, r.target, r.z, false, 0, Vec3::Zero(), r.cov);
-    filter_.Update(std::span(&row, 1));
-  }
+  for (const FilterRow& row : filter_.InterRobotRows(in)) filter_.Update(std::span(&row, 1));
   StepOutput out;
   for (const FilterRow& row : filter_.LandmarkRows(in, options_.landmark_gate, &out.landmarks_gated))
     filter_.Update(std::span(&row, 1));

@@ -24,6 +24,15 @@ void JointFilterOptions::Validate(const char* who) const {
   if (!(known_prior_sigma > 0)) throw UsageError(std::string(who) + ": known_prior_sigma must be > 0");
 }
 
+std::vector<FilterRow> JointPoseFilter::InterRobotRows(const StepInput& in) const {
+  std::vector<FilterRow> rows;
+  for (const InterRobotRow& r : in.rows.inter_robot) {
+    MRLOC_CHECK(Has(r.observer) && Has(r.target), "unknown robot in a row of step " << in.k);
+    rows.push_back(MakeFilterRow(r.observer, r.target, r.z, false, 0, Vec3::Zero(), r.cov));
+  }
+  return rows;
+}
+
 std::vector<FilterRow> JointPoseFilter::LandmarkRows(const StepInput& in, double gate, long* gated) const {
   std::map<int, SE3> predicted;
   for (const LandmarkRow& r : in.rows.landmark) {

@@ -63,6 +63,8 @@ class JointPoseFilter {
   void Report(StepOutput* out) const;
   // The joint error-state covariance, blocks in robot id order.
   const Eigen::MatrixXd& P() const { return P_; }
+  // The rows of step in.k's inter-robot measurements (CHECKs that both robots are known).
+  std::vector<FilterRow> InterRobotRows(const StepInput& in) const;
   // The rows of step in.k's landmark sightings, gated against the current estimate by `gate`
   // (graph/gate.h); *gated receives how many were left out.
   std::vector<FilterRow> LandmarkRows(const StepInput& in, double gate, long* gated) const;
