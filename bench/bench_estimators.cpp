@@ -17,8 +17,10 @@
 #include "estimate/graph/epgo_cost.h"
 #include "estimate/graph/graph.h"
 #include "estimate/solvers/epgo_levenberg_marquardt.h"
+#include "estimate/solvers/levenberg_marquardt.h"
 #include "estimate/estimators/rpgo.h"
 #include "estimate/graph/cost.h"
+#include "estimate/graph/linearization.h"
 
 namespace mrloc {
 namespace {
@@ -48,23 +50,29 @@ MeasurementGraph LocalGraphOf(int neighbours, std::vector<SE3>* x, std::uint64_t
   return g;
 }
 
-// Algorithm 1 (drpgo) on G_i(k).
+// One local solve of G_i(k) from the priors, by Arg 1: 0 Algorithm 1 (local_solver:
+// gradient_descent), 1 Levenberg–Marquardt (levenberg_marquardt.h, with the unit-weight
+// exact-Hessian fallback), at the same ε.
 void BM_DrpgoLocalSolve(benchmark::State& state) {
   const int neighbours = static_cast<int>(state.range(0));
+  const bool lm = state.range(1) == 1;
   std::vector<std::vector<SE3>> starts(16);
   std::vector<PoseGraphCost> costs;
   for (int s = 0; s < 16; ++s) costs.push_back(BuildCost(LocalGraphOf(neighbours, &starts[s], s)).cost);
   const GradientDescentOptions options = DrpgoOptions{}.descent;
+  LevenbergMarquardtOptions lmo;
+  lmo.epsilon = options.epsilon;
   long iterations = 0, solves = 0;
   for (auto _ : state) {
     const int s = static_cast<int>(solves++ % 16);
     std::vector<SE3> x = starts[s];
-    iterations += MinimizeGradientDescent(costs[s], &x, options).iterations;
+    iterations += lm ? MinimizeLevenbergMarquardt(costs[s], &x, lmo).iterations
+                     : MinimizeGradientDescent(costs[s], &x, options).iterations;
     benchmark::DoNotOptimize(x);
   }
-  state.counters["alg1_iterations"] = static_cast<double>(iterations) / static_cast<double>(solves);
+  state.counters["iterations"] = static_cast<double>(iterations) / static_cast<double>(solves);
 }
-BENCHMARK(BM_DrpgoLocalSolve)->DenseRange(1, 4)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DrpgoLocalSolve)->ArgsProduct({{1, 2, 3, 4}, {0, 1}})->Unit(benchmark::kMicrosecond);
 
 // EPGO's Levenberg–Marquardt (depgo) on the same G_i(k): the paper's "comparable" time.
 void BM_DepgoLocalSolve(benchmark::State& state) {

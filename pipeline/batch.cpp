@@ -19,6 +19,7 @@
 #include "evaluate/tables.h"
 #include "estimate/registry.h"
 #include "pipeline/config.h"
+#include "pipeline/counts.h"
 #include "pipeline/process.h"
 #include "pipeline/progress.h"
 #include "pipeline/worker_pool.h"
@@ -37,6 +38,13 @@ struct Run {
 
 fs::path RunPath(const BatchRequest& r, const Run& run) {
   return r.out / "runs" / r.trials[run.trial].filename() / run.variant / (run.estimator + ".csv");
+}
+
+// Beside a distributed run's estimates: what each robot computed and sent (pipeline/counts.h).
+fs::path CountsPath(const BatchRequest& r, const Run& run) {
+  fs::path p = RunPath(r, run);
+  p.replace_extension(".counts.csv");
+  return p;
 }
 
 MeasurementSet Variant(const fs::path& dir, const std::string& variant) {
@@ -117,15 +125,19 @@ std::string AggregateBatch(const BatchRequest& request) {
   // Per (group, robot): the final and the mean-over-steps error of each trial, for robots.csv.
   std::map<std::pair<std::string, int>, std::vector<RobotErrorSummary>> per_robot;
   std::string nees_csv;  // groups whose estimates carry covariances
+  std::vector<CountsSummary> counts;  // distributed groups
   for (const auto& v : request.variants) {
     for (const auto& e : request.estimators) {
       if (!RunsOnVariant(e, v)) continue;
       BootstrapStatistics stats(request.bootstrap, request.seed);
       NeesStatistics nees;
+      std::vector<std::vector<RobotCounts>> counted;
       for (std::size_t t = 0; t < request.trials.size(); ++t) {
         const fs::path p = RunPath(request, {t, v, e});
         std::error_code ec;
         if (!fs::exists(p, ec)) continue;  // failed: reported by the run
+        const fs::path c = CountsPath(request, {t, v, e});
+        if (fs::exists(c, ec)) counted.push_back(ReadCountsCsv(c));
         CovarianceTable cov;
         const PoseTable truth = ReadPoseTable(request.trials[t] / "truth.csv"), est = ReadPoseTable(p, &cov);
         const std::vector<PoseError> errors = ComputeErrors(truth, est);
@@ -134,6 +146,7 @@ std::string AggregateBatch(const BatchRequest& request) {
         for (const auto& [robot, s] : PerRobotErrors(errors)) per_robot[{v + "/" + e, robot}].push_back(s);
       }
       groups.push_back({v, e, stats.Rows(), stats.TeamRows()});
+      if (!counted.empty()) counts.push_back(SummarizeCounts(v, e, counted, request.bootstrap, request.seed));
       if (!nees.empty()) {
         const std::string csv = NeesCsv(nees.AllRows(), "variant,estimator,", v + "," + e + ",");
         nees_csv += nees_csv.empty() ? csv : csv.substr(csv.find('\n') + 1);
@@ -143,7 +156,11 @@ std::string AggregateBatch(const BatchRequest& request) {
   }
   const std::vector<int> steps = request.table_steps.empty() ? DefaultTableSteps(last_step) : request.table_steps;
   const long trials = static_cast<long>(request.trials.size());
-  const std::string md = SummaryMarkdown(groups, request.table_robot, steps, trials);
+  std::string md = SummaryMarkdown(groups, request.table_robot, steps, trials);
+  if (!counts.empty()) {
+    WriteFileAtomic(request.out / "counts.csv", CountsSummaryCsv(counts));
+    md += "\n" + CountsSummaryMarkdown(counts);
+  }
   WriteFileAtomic(request.out / "summary.csv", SummaryCsv(groups));
   WriteFileAtomic(request.out / "team.csv", TeamCsv(groups));
   if (!nees_csv.empty()) WriteFileAtomic(request.out / "nees.csv", nees_csv);
@@ -270,6 +287,9 @@ BatchReport RunBatch(const BatchRequest& original, const CommandIo& io) {
     const MeasurementSet set = Variant(request.trials[run.trial], run.variant);
     ConfiguredEstimator est = MakeEstimator(run.estimator, request.config);
     const RunResult result = RunEstimator(*est.estimator, set);
+    // The counts first: the estimates file marks the run done.
+    const std::vector<RobotCounts> counts = CountRun(result);
+    if (!counts.empty()) WriteFileAtomic(CountsPath(request, run), CountsCsv(counts));
     WritePoseTable(RunPath(request, run), result.estimates, result.covariances);
   }, callbacks);
   progress.Finish();
@@ -325,7 +345,9 @@ std::string RunTables(const TablesRequest& t) {
       if (!v.is_directory()) continue;
       variants.insert(v.path().filename().string());
       for (const auto& e : fs::directory_iterator(v.path()))
-        if (e.path().extension() == ".csv") estimators.insert(e.path().stem().string());
+        // ESTIMATOR.csv; not ESTIMATOR.counts.csv beside it
+        if (e.path().extension() == ".csv" && e.path().stem().extension().empty())
+          estimators.insert(e.path().stem().string());
     }
   }
   if (variants.empty()) throw InputError(t.dir / "runs", 0, "no per-trial results");

@@ -7,6 +7,6 @@ rpgo:
   known_prior_sigma: 1e-6   # m and rad: the prior of an initial pose without a covariance (known)
 drpgo:
   weighting: covariance     # the priors carry each agent's dead-reckoned covariance
-  local_solver: auto        # auto: Levenberg–Marquardt when weighted (gradient descent is slow there)
+  local_solver: levenberg_marquardt  # the default; gradient descent is slow on weighted graphs
 dr:
   weighting: covariance     # affects only the landmark solves of dead reckoning with landmarks

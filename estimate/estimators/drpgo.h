@@ -6,7 +6,7 @@
 // 2. every robot i sends each robot it measured at k a message with T̂_0i(k) and those
 //    measurements; a robot that was measured by i but did not itself measure i replies with its
 //    T̂_0j(k). So each pair of neighbours exchanges exactly one message each way;
-// 3. robot i runs Algorithm 1 on its local graph G_i(k): nodes {0, i} ∪ N_i(k); edges: every
+// 3. robot i minimizes its local graph G_i(k) (Algorithm 1, or LM to the same minimizer): nodes {0, i} ∪ N_i(k); edges: every
 //    inter-robot measurement at k between i and a neighbour, in either direction, and a pose edge
 //    (0, j) carrying T̂_0j(k) for each j in {i} ∪ N_i(k);
 // 4. robot i keeps only its own pose.
@@ -30,7 +30,7 @@
 
 namespace mrloc {
 
-// Algorithm 1 on each G_i(k) and the landmark gate (local_graph.h).
+// The solver of each G_i(k) and the landmark gate (local_graph.h).
 struct DrpgoOptions : LocalGraphOptions {
   void Validate() const { LocalGraphOptions::Validate("drpgo"); }
 };
@@ -73,7 +73,7 @@ class DrpgoAgent {
   void ReceiveAndReply(SimulatedChannel<DrpgoMessage>* ch);
   // Step 2c: reads the replies.
   void ReceiveReplies(SimulatedChannel<DrpgoMessage>* ch);
-  // Step 3–4: Algorithm 1 on G_i(k); keeps own pose. nullopt if i has no neighbours and
+  // Step 3–4: solves G_i(k); keeps own pose. nullopt if i has no neighbours and
   // sees no landmark.
   std::optional<SolveSummary> Solve();
 

@@ -84,8 +84,7 @@ SolveSummary SolveLocalGraph(const LocalGraph& g, const LocalGraphOptions& optio
     return s;
   }
   const GraphCost cost = BuildCost(graph, options.Cost());
-  const bool lm = options.local_solver == LocalSolver::kLevenbergMarquardt ||
-                  (options.local_solver == LocalSolver::kAuto && weighted);
+  const bool lm = options.local_solver != LocalSolver::kGradientDescent;
   LevenbergMarquardtOptions lmo;
   lmo.epsilon = options.descent.epsilon;
   lmo.exact_hessian_fallback = options.weighting == Weighting::kUnit;  // levenberg_marquardt.h

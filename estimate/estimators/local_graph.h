@@ -1,7 +1,7 @@
-// Robot i's local measurement graph G_i(k) of Knuth & Barooah Sec. 4, solved by Algorithm 1:
-// nodes {0, i} ∪ N_i(k); a pose edge (0, j) carrying the prior T̂_0j(k) for each j in {i} ∪ N_i(k);
-// every inter-robot measurement at k between i and a neighbour; and every landmark sighting of i
-// at k, as an edge to a grounded node of known value (I, p_0l) (Sec. 8). Shared by drpgo (with
+// Robot i's local measurement graph G_i(k) of Knuth & Barooah Sec. 4, minimized by
+// Levenberg–Marquardt or by Algorithm 1 (local_solver): nodes {0, i} ∪ N_i(k); a pose edge
+// (0, j) carrying the prior T̂_0j(k) for each j in {i} ∪ N_i(k); every inter-robot measurement
+// at k between i and a neighbour; and every landmark sighting of i at k, as an edge to a grounded node of known value (I, p_0l) (Sec. 8). Shared by drpgo (with
 // neighbours) and dr with landmarks (without).
 #pragma once
 
@@ -18,8 +18,8 @@ namespace mrloc {
 
 // The solver of each G_i(k).
 enum class LocalSolver {
-  kAuto,                // gradient descent with unit weights (Algorithm 1), LM with covariance weighting
-  kGradientDescent,     // Algorithm 1
+  kAuto,                // Levenberg–Marquardt (kept so that configs naming `auto` still read)
+  kGradientDescent,     // Algorithm 1, the paper's
   kLevenbergMarquardt,  // levenberg_marquardt.h, with descent.epsilon
 };
 inline constexpr std::string_view kLocalSolverNames[] = {"auto", "gradient_descent", "levenberg_marquardt"};
@@ -40,10 +40,9 @@ struct LocalGraphOptions {
   BearingResidual bearing_residual = BearingResidual::kPaper;
   // m and rad per axis: covariance weighting's initial-pose covariance where initial.csv has none
   double known_prior_sigma = CostOptions{}.known_prior_sigma;
-  // auto: Algorithm 1 with unit weights, as the paper; Levenberg–Marquardt with covariance
-  // weighting, whose information spans many orders of magnitude (a known prior against a 0.2 m
-  // range), which slows gradient descent by that condition number
-  LocalSolver local_solver = LocalSolver::kAuto;
+  // levenberg_marquardt (auto): the same minimizer as Algorithm 1 at the same ε, 5–35× faster
+  // (docs/estimators.md); gradient_descent: Algorithm 1 itself, as printed in the paper
+  LocalSolver local_solver = LocalSolver::kLevenbergMarquardt;
 
   // Throws UsageError naming the first bad field; `who` names the estimator.
   void Validate(const char* who) const;
@@ -87,7 +86,7 @@ void RequireCovariances(const StepInput& in, const char* who);
 // Whether the graph has anything beyond i's prior (else the solution is the prior).
 bool HasMeasurements(const LocalGraph& g);
 
-// Algorithm 1 on G_i(k) from the priors, weighted as `options` say; writes robot i's solution
+// Minimizes G_i(k) from the priors by options.local_solver, weighted as `options` say; writes robot i's solution
 // into *T_0i. With `euclidean` (depgo): the same graph, solved by EPGO (epgo_cost.h) with
 // those solver options instead; options' descent and local_solver are then unused.
 SolveSummary SolveLocalGraph(const LocalGraph& g, const LocalGraphOptions& options, SE3* T_0i,

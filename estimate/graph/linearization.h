@@ -5,6 +5,7 @@
 // tests/estimate/test_linearization.cpp checks g and H against finite differences.
 #pragma once
 
+#include <Eigen/Core>
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <array>
@@ -34,8 +35,17 @@ std::vector<Mat6> MarginalCovariances(const PoseGraphCost& cost, const std::vect
 // computed once; each iteration only writes values.
 class NormalEquations {
  public:
-  explicit NormalEquations(const PoseGraphCost& cost) : cost_(cost) {
+  // kDense keeps H as a dense matrix (its lower triangle): for graphs of a few nodes (a D-RPGO
+  // local graph), where building the sparse pattern costs more than the dense arithmetic.
+  enum class Storage { kSparse, kDense };
+  explicit NormalEquations(const PoseGraphCost& cost, Storage storage = Storage::kSparse)
+      : cost_(cost), dense_(storage == Storage::kDense) {
     const int n = cost.num_nodes();
+    if (dense_) {
+      H_dense_.setZero(6 * n, 6 * n);
+      g_.setZero(6 * n);
+      return;
+    }
     std::vector<Eigen::Triplet<double>> trip;
     auto pattern = [&](int a, int b) {
       for (int c = 0; c < 6; ++c) {
@@ -59,6 +69,7 @@ class NormalEquations {
     }
     diag_.resize(6 * n);
     for (int i = 0; i < 6 * n; ++i) diag_[i] = Find(i, i);
+    g_.setZero(6 * n);
   }
 
   // Fills H and g at x; returns the cost. rounding() then bounds its rounding error (cost.h).
@@ -66,8 +77,12 @@ class NormalEquations {
   // 12×12 block comes from central differences of its analytic gradient (ExactEdgeHessian).
   double Build(const std::vector<SE3>& x, bool exact = false) {
     double noise = 0, grad_noise = 0;
-    std::fill(H_.valuePtr(), H_.valuePtr() + H_.nonZeros(), 0.0);
-    g_.setZero(H_.rows());
+    if (dense_) {
+      H_dense_.setZero();
+    } else {
+      std::fill(H_.valuePtr(), H_.valuePtr() + H_.nonZeros(), 0.0);
+    }
+    g_.setZero();
     double f = 0;
     EdgeResidual res;
     for (std::size_t i = 0; i < cost_.edges().size(); ++i) {
@@ -80,19 +95,30 @@ class NormalEquations {
       f += 0.5 * r.squaredNorm();
       const double scale = ResidualScale(e, x_u, x_v);
       noise += r.norm() * scale;
-      const auto Jv = res.J_v.topRows(d);
-      const auto Ju = res.J_u.topRows(d);
+      // Rows past d are zero (EvaluateEdge), so the fixed-size 6×6 products equal the d-row ones.
+      res.r.tail(6 - d).setZero();
+      const Mat66& Jv = res.J_v;
+      const Mat66& Ju = res.J_u;
       grad_noise += (Ju.norm() + Jv.norm()) * scale;
       const bool free_u = e.u != kGroundedIndex, free_v = e.v != kGroundedIndex;
-      if (free_v) g_.segment<6>(6 * e.v) += Jv.transpose() * r;
-      if (free_u) g_.segment<6>(6 * e.u) += Ju.transpose() * r;
+      if (free_v) g_.segment<6>(6 * e.v).noalias() += Jv.transpose() * res.r;
+      if (free_u) g_.segment<6>(6 * e.u).noalias() += Ju.transpose() * res.r;
       Mat66 Huu, Hvv, Hvu;  // Hvu = ∂²c/∂v∂u
       if (exact) {
         ExactEdgeHessian(e, x_u, x_v, &Huu, &Hvv, &Hvu);
       } else {
-        Hvv = Jv.transpose() * Jv;
-        Huu = Ju.transpose() * Ju;
-        Hvu = Jv.transpose() * Ju;
+        Hvv.noalias() = Jv.transpose() * Jv;
+        Huu.noalias() = Ju.transpose() * Ju;
+        Hvu.noalias() = Jv.transpose() * Ju;
+      }
+      if (dense_) {
+        if (free_v) H_dense_.block<6, 6>(6 * e.v, 6 * e.v) += Hvv;
+        if (free_u) H_dense_.block<6, 6>(6 * e.u, 6 * e.u) += Huu;
+        if (free_u && free_v) {
+          if (e.u > e.v) H_dense_.block<6, 6>(6 * e.u, 6 * e.v) += Hvu.transpose();
+          else H_dense_.block<6, 6>(6 * e.v, 6 * e.u) += Hvu;
+        }
+        continue;
       }
       if (free_v) Add(slots_[i].vv, Hvv, true);
       if (free_u) Add(slots_[i].uu, Huu, true);
@@ -107,14 +133,29 @@ class NormalEquations {
   // A bound on the rounding error of ‖g‖ (PoseGraphCost::CostAndGradient).
   double gradient_rounding() const { return grad_rounding_; }
 
-  // A = H + λ·diag(max(H_ii, 1e-12)), same pattern as H.
+  // A = H + λ·diag(max(H_ii, 1e-12)), same pattern as H. Sparse storage only.
   void Damped(double lambda, Eigen::SparseMatrix<double>* A) const {
+    MRLOC_CHECK(!dense_, "Damped: dense storage");
     if (A->nonZeros() != H_.nonZeros()) *A = H_;
     std::copy(H_.valuePtr(), H_.valuePtr() + H_.nonZeros(), A->valuePtr());
     for (int slot : diag_) A->valuePtr()[slot] += lambda * std::max(H_.valuePtr()[slot], 1e-12);
   }
 
-  const Eigen::SparseMatrix<double>& H() const { return H_; }
+  bool dense() const { return dense_; }
+  // H, lower triangle: H() with sparse storage, HDense() with dense storage.
+  const Eigen::SparseMatrix<double>& H() const {
+    MRLOC_CHECK(!dense_, "H(): dense storage");
+    return H_;
+  }
+  const Eigen::MatrixXd& HDense() const {
+    MRLOC_CHECK(dense_, "HDense(): sparse storage");
+    return H_dense_;
+  }
+  // H·v from the lower triangle, either storage.
+  Eigen::VectorXd HTimes(const Eigen::VectorXd& v) const {
+    if (dense_) return H_dense_.selfadjointView<Eigen::Lower>() * v;
+    return H_.selfadjointView<Eigen::Lower>() * v;
+  }
   const Eigen::VectorXd& g() const { return g_; }
 
  private:
@@ -144,6 +185,8 @@ class NormalEquations {
   }
 
   const PoseGraphCost& cost_;
+  bool dense_ = false;
+  Eigen::MatrixXd H_dense_;  // dense storage: H's lower triangle (the upper is left zero)
   Eigen::SparseMatrix<double> H_;
   Eigen::VectorXd g_;
   std::vector<EdgeSlots> slots_;

@@ -1,5 +1,6 @@
 #include "estimate/solvers/epgo_levenberg_marquardt.h"
 
+#include <Eigen/Cholesky>
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
@@ -74,6 +75,9 @@ SolveSummary MinimizeEpgo(EpgoCost* cost, std::vector<QuatPose>* x, const EpgoSo
   s.termination = Termination::kMaxIterations;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt;
   bool analyzed = false;
+  const bool dense = 6 * n <= 60;  // 10 nodes: below, the sparse symbolic work dominates
+  Eigen::LLT<Eigen::MatrixXd> llt;
+  Eigen::VectorXd delta;
   NielsenDamping damping{o.initial_lambda};
   std::vector<QuatPose> trial(x->size());
   int solves = 0;
@@ -89,15 +93,23 @@ SolveSummary MinimizeEpgo(EpgoCost* cost, std::vector<QuatPose>* x, const EpgoSo
     double max_diag = 0;
     for (int i = 0; i < A.rows(); ++i) max_diag = std::max(max_diag, A.coeff(i, i));
     for (int i = 0; i < A.rows(); ++i) A.coeffRef(i, i) += damping.lambda * std::max(A.coeff(i, i), 1e-12 * max_diag);
-    if (!analyzed) {
-      ldlt.analyzePattern(A);
-      analyzed = true;
+    bool solved = false;
+    if (dense) {  // a D-EPGO local graph: as MinimizeLevenbergMarquardt, a dense Cholesky
+      llt.compute(Eigen::MatrixXd(A));  // reads the lower triangle
+      solved = llt.info() == Eigen::Success;
+      if (solved) delta = llt.solve(-g);
+    } else {
+      if (!analyzed) {
+        ldlt.analyzePattern(A);
+        analyzed = true;
+      }
+      ldlt.factorize(A);
+      solved = ldlt.info() == Eigen::Success;
+      if (solved) delta = ldlt.solve(-g);
     }
-    ldlt.factorize(A);
     bool accepted = false;
     double f_new = f;
-    if (ldlt.info() == Eigen::Success) {
-      const Eigen::VectorXd delta = ldlt.solve(-g);
+    if (solved) {
       for (int u = 0; u < n; ++u) trial[u] = Plus((*x)[u], delta.segment<6>(6 * u));
       f_new = cost->Cost(trial);
       const Eigen::VectorXd Hd = H.selfadjointView<Eigen::Lower>() * delta;

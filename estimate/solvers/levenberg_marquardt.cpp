@@ -1,5 +1,6 @@
 #include "estimate/solvers/levenberg_marquardt.h"
 
+#include <Eigen/Cholesky>
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
@@ -10,6 +11,10 @@
 #include "estimate/solvers/gradient_descent.h"
 
 namespace mrloc {
+
+namespace {
+constexpr int kDenseMaxUnknowns = 60;  // 10 nodes
+}  // namespace
 
 void LevenbergMarquardtOptions::Validate() const {
   auto fail = [](const char* what) { throw UsageError(std::string("levenberg-marquardt: ") + what); };
@@ -22,13 +27,25 @@ SolveSummary MinimizeLevenbergMarquardt(const PoseGraphCost& cost, std::vector<S
                                         const LevenbergMarquardtOptions& o) {
   SolveSummary s;
   const int n = cost.num_nodes();
-  NormalEquations ne(cost);
-  double f = ne.Build(*x);
+  // The system at x and at the trial point: a Gauss–Newton trial is built once, and becomes the
+  // current system if accepted (one edge evaluation per iteration instead of a cost and a build).
+  // Small graphs (a D-RPGO local graph: 2–6 nodes) are solved densely: at 12–36 unknowns the sparse
+  // pattern, ordering and symbolic work cost more than the dense Cholesky itself. (A Cholesky by
+  // 6×6 blocks in minimum-degree order, which has no fill on a local graph's star, was no faster.)
+  const bool dense = 6 * n <= kDenseMaxUnknowns;
+  NormalEquations at_x(cost, dense ? NormalEquations::Storage::kDense : NormalEquations::Storage::kSparse);
+  NormalEquations at_trial = at_x;
+  NormalEquations* ne = &at_x;
+  NormalEquations* next = &at_trial;
+  double f = ne->Build(*x);
   s.initial_cost = f;
   s.termination = Termination::kMaxIterations;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt;
   Eigen::SparseMatrix<double> A;
   bool analyzed = false;
+  Eigen::MatrixXd Ad;
+  Eigen::LLT<Eigen::MatrixXd> llt;
+  Eigen::VectorXd delta;
   NielsenDamping damping{o.initial_lambda};
   // Gauss–Newton until it stalls (two accepted steps in a row that fail to halve ‖grad f‖, as
   // on large-residual graphs where JᵀJ misses Σ rᵢ∇²rᵢ), then the exact Hessian.
@@ -38,37 +55,54 @@ SolveSummary MinimizeLevenbergMarquardt(const PoseGraphCost& cost, std::vector<S
   std::vector<Vec6> grad_new;
   int solves = 0;
   while (true) {
-    const double gnorm = ne.g().norm();
-    if (gnorm <= std::max(o.epsilon, ne.gradient_rounding())) {  // ε, or as small as rounding allows
+    const double gnorm = ne->g().norm();
+    if (gnorm <= std::max(o.epsilon, ne->gradient_rounding())) {  // ε, or as small as rounding allows
       s.termination = Termination::kGradientTolerance;
       break;
     }
     if (solves >= o.max_iterations) break;
     ++solves;
-    ne.Damped(damping.lambda, &A);
-    if (!analyzed) {
-      ldlt.analyzePattern(A);  // the pattern is the same at every iteration (same graph)
-      analyzed = true;
+    bool solved = false;
+    if (dense) {
+      Ad = ne->HDense();  // the lower triangle, which is all LLT reads
+      Ad.diagonal() += damping.lambda * Ad.diagonal().cwiseMax(1e-12);  // as NormalEquations::Damped
+      llt.compute(Ad);
+      solved = llt.info() == Eigen::Success;  // an indefinite exact Hessian fails: more damping
+      if (solved) delta = llt.solve(-ne->g());
+    } else {
+      ne->Damped(damping.lambda, &A);
+      if (!analyzed) {
+        ldlt.analyzePattern(A);  // the pattern is the same at every iteration (same graph)
+        analyzed = true;
+      }
+      ldlt.factorize(A);
+      solved = ldlt.info() == Eigen::Success;
+      if (solved) delta = ldlt.solve(-ne->g());
     }
-    ldlt.factorize(A);
     bool accepted = false;
-    if (ldlt.info() == Eigen::Success) {
-      const Eigen::VectorXd delta = ldlt.solve(-ne.g());
+    double f_accepted = 0;
+    if (solved) {
       for (int u = 0; u < n; ++u) trial[u] = Retract((*x)[u], delta.segment<6>(6 * u));
       if (solver_detail::SameValues(*x, trial)) {
         s.termination = Termination::kNoProgress;  // below the resolution of the values
         break;
       }
-      const double f_new = cost.Cost(trial);
+      // The exact Hessian is built only for an accepted point (it costs 48 gradients per edge).
+      const double f_new = exact ? cost.Cost(trial) : next->Build(trial);
       // Decrease predicted by the Gauss–Newton model f + gᵀδ + ½δᵀHδ.
-      const Eigen::VectorXd Hd = ne.H().selfadjointView<Eigen::Lower>() * delta;
-      const double predicted = -(ne.g().dot(delta) + 0.5 * delta.dot(Hd));
-      if (solver_detail::WithinRounding(f, f_new, ne.rounding())) {
+      const Eigen::VectorXd Hd = ne->HTimes(delta);
+      const double predicted = -(ne->g().dot(delta) + 0.5 * delta.dot(Hd));
+      f_accepted = f_new;
+      if (solver_detail::WithinRounding(f, f_new, ne->rounding())) {
         // f cannot resolve this step: f − f_new ≈ −½δᵀ(g + g_new) (gradient_descent.h).
-        cost.CostAndGradient(trial, &grad_new);
         double decrease = 0;
-        for (int u = 0; u < n; ++u) {
-          decrease -= 0.5 * delta.segment<6>(6 * u).dot(ne.g().segment<6>(6 * u) + grad_new[u]);
+        if (exact) {
+          cost.CostAndGradient(trial, &grad_new);
+          for (int u = 0; u < n; ++u) {
+            decrease -= 0.5 * delta.segment<6>(6 * u).dot(ne->g().segment<6>(6 * u) + grad_new[u]);
+          }
+        } else {
+          decrease = -0.5 * delta.dot(ne->g() + next->g());
         }
         accepted = decrease > 0 && predicted > 0;
         if (accepted) {
@@ -84,12 +118,17 @@ SolveSummary MinimizeLevenbergMarquardt(const PoseGraphCost& cost, std::vector<S
     }
     if (accepted) {
       x->swap(trial);
-      f = ne.Build(*x, exact);
+      if (exact) {
+        f = ne->Build(*x, exact);
+      } else {
+        std::swap(ne, next);
+        f = f_accepted;
+      }
       ++s.iterations;
-      slow_steps = ne.g().norm() > 0.5 * gnorm ? slow_steps + 1 : 0;
+      slow_steps = ne->g().norm() > 0.5 * gnorm ? slow_steps + 1 : 0;
       if (o.exact_hessian_fallback && !exact && slow_steps >= 2) {
         exact = true;
-        f = ne.Build(*x, exact);
+        f = ne->Build(*x, exact);
       }
     } else if (!damping.Reject()) {
       s.termination = Termination::kNoProgress;
@@ -97,7 +136,7 @@ SolveSummary MinimizeLevenbergMarquardt(const PoseGraphCost& cost, std::vector<S
     }
   }
   s.final_cost = f;
-  s.final_gradient_norm = ne.g().norm();
+  s.final_gradient_norm = ne->g().norm();
   return s;
 }
 

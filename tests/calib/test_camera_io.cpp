@@ -11,14 +11,7 @@ namespace {
 using test::TempDir;
 using test::WriteText;
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::ErrorOf;
 
 TEST(CameraIo, OpenCvRoundTrip) {
   TempDir tmp;

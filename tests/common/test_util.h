@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 
@@ -83,5 +84,17 @@ inline CliResult RunMrloc(const std::string& args) {
 #endif  // MRLOC_BINARY
 
 inline std::string Q(const fs::path& p) { return "'" + p.string() + "'"; }
+
+// The message of the InputError or UsageError f throws; "" if it throws none.
+inline std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  } catch (const UsageError& e) {
+    return e.what();
+  }
+  return "";
+}
 
 }  // namespace mrloc::test

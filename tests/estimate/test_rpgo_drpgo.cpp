@@ -163,6 +163,46 @@ TEST(Drpgo, EveryLocalSolveMatchesAnIndependentRebuild) {
   }
 }
 
+// Issue 16: the default local solver (LM) reaches Algorithm 1's minimizer on every G_i(k), for
+// every type, on noisy simulated sets (3 seeds, 5 robots, with a second sensor on a pair), both
+// at ε = 1e-10 (the landmark graphs: test_landmarks.cpp). Each solve stops at ‖grad f‖ ≤ ε, so the
+// two differ by about ε/λ_min(H) per solve, and the chained priors carry it on.
+TEST(Drpgo, LevenbergMarquardtEqualsAlgorithm1OnEveryLocalGraph) {
+  std::vector<std::pair<std::string, MeasurementSet>> sets;
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    for (MeasurementType type : kAllMeasurementTypes) {
+      MeasurementSet set = Sim(5, 25, seed);
+      set.inter_robot.push_back({5, 2, 1, DistanceMeasurement{3.0}, 0, {}});
+      std::stable_sort(set.inter_robot.begin(), set.inter_robot.end(),
+                       [](const auto& a, const auto& b) { return a.k < b.k; });
+      if (type != MeasurementType::kPose) set = ProjectMeasurementSet(set, type);
+      sets.emplace_back(std::string(ToString(type)) + " seed " + std::to_string(seed), set);
+    }
+  }
+  for (const auto& [name, set] : sets) {
+    DrpgoOptions gd, lm;
+    gd.descent.epsilon = lm.descent.epsilon = 1e-10;
+    gd.local_solver = LocalSolver::kGradientDescent;
+    Drpgo a(gd), b(lm);
+    const RunResult ra = RunEstimator(a, set), rb = RunEstimator(b, set);
+    long gd_iterations = 0, lm_iterations = 0;
+    for (const StepOutput& s : ra.steps)
+      for (const SolveSummary& x : s.solves) gd_iterations += x.iterations;
+    for (const StepOutput& s : rb.steps)
+      for (const SolveSummary& x : s.solves) {
+        lm_iterations += x.iterations;
+        EXPECT_EQ(x.termination, Termination::kGradientTolerance) << name;
+      }
+    double worst = 0;
+    for (const auto& [id, T] : ra.estimates) {
+      const SE3& U = rb.estimates.at(id);
+      worst = std::max({worst, (T.translation() - U.translation()).norm(), SO3::Distance(T.rotation(), U.rotation())});
+    }
+    EXPECT_LT(worst, 1e-8) << name;
+    EXPECT_LT(lm_iterations, gd_iterations) << name;
+  }
+}
+
 TEST(Rpgo, AgreesWithGradientDescentOnEveryStep) {
   const MeasurementSet set = ProjectMeasurementSet(Sim(2, 6, 8), MeasurementType::kBearing);
   RpgoOptions lm, gd;

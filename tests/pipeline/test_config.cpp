@@ -12,16 +12,7 @@
 namespace mrloc {
 namespace {
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  } catch (const UsageError& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::ErrorOf;
 
 TEST(Config, ReadsSimulateSectionAndWritesValuesInEffect) {
   test::TempDir tmp;

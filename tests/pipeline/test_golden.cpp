@@ -9,6 +9,7 @@
 
 #include "common/test_util.h"
 #include "common/tiny_run.h"
+#include "datasets/io/measurement_io.h"
 #include "datasets/sim/recorded_run.h"
 
 namespace mrloc {
@@ -90,6 +91,30 @@ TEST(GoldenProcess, RenderedRunUnchanged) {
   }
   ExpectGolden(out / "estimates" / "dr.csv", "process/estimates/dr.csv");
   ExpectGolden(out / "errors.csv", "process/errors.csv");
+}
+
+// Issue 16 changed solvers' paths, not their minimizers: drpgo (and dr with landmarks) solve
+// each G_i(k) by Levenberg–Marquardt instead of Algorithm 1, LM builds each trial point's system
+// once, and both LMs (rpgo's, EPGO's) factor systems of up to 60 unknowns densely. Every estimate pinned before (golden/before_issue16/, the files it rewrote) is
+// within 2e-8 m and 2e-8 rad of today's: each solve stops at ‖grad f‖ ≤ 1e-9, from either side
+// of the minimizer (measured: at most 8.2e-9 m).
+TEST(GoldenChanges, Issue16StaysWithinTheSolverTolerance) {
+  const fs::path before = Golden("before_issue16");
+  int files = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(before)) {
+    if (!entry.is_regular_file()) continue;
+    const fs::path rel = fs::relative(entry.path(), before);
+    const PoseTable old_table = ReadPoseTable(entry.path()), now = ReadPoseTable(Golden(rel.string()));
+    ASSERT_EQ(old_table.size(), now.size()) << rel;
+    for (const auto& [id, T] : old_table) {
+      ASSERT_TRUE(now.count(id)) << rel;
+      const SE3& U = now.at(id);
+      EXPECT_LT((T.translation() - U.translation()).norm(), 2e-8) << rel << " k " << id.k << " robot " << id.robot;
+      EXPECT_LT(SO3::Distance(T.rotation(), U.rotation()), 2e-8) << rel << " k " << id.k << " robot " << id.robot;
+    }
+    ++files;
+  }
+  EXPECT_EQ(files, 35);
 }
 
 }  // namespace
