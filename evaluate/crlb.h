@@ -5,7 +5,9 @@
 // the priors (initial.csv's covariance, or known_prior_sigma where it has none).
 //
 // The filtering bound, for causal estimators: at step k, the information of G(k) (only the
-// measurements up to k), marginal of each robot's node (i, k). The smoothing bound: G(K), marginal
+// measurements up to k), marginal of each robot's node (i, k). It is computed by the information
+// recursion over the steps (exact, since G(k) reaches the past only through step k−1): O(N³)
+// per step for N robots, instead of a factorization of the whole of G(k) per step. The smoothing bound: G(K), marginal
 // of every node. Each is reported as √tr of the position covariance (m; the world frame and the
 // body frame give the same trace) and of the orientation covariance (rad), comparable with the
 // std √tr Cov(e) of summary.csv.

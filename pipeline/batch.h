@@ -38,8 +38,9 @@ struct BatchRequest {
   std::uint64_t seed = 1;                      // seed of the bootstrap weights
   std::vector<int> table_steps;                // steps of summary.md; empty = 0, K/4, ..., K
   int table_robot = 1;                         // robot shown in summary.md
-  // the filtering CRLB of the first sets with covariances (crlb.csv, on std.png); its cost grows
-  // with the square of the steps and with the team's size cubed, so large studies turn it off
+  // the filtering CRLB of the first sets with covariances (crlb.csv, on std.png); its cost is
+  // linear in the steps and cubic in the team's size (evaluate/crlb.h), so an 18-robot study may
+  // turn it off
   bool crlb = true;
 };
 

@@ -15,7 +15,7 @@ study:
   plot_every: 20                  # plot every 20th step (paper: "every 20 time-steps for clarity")
   metrics: [rms]                  # RMS position error (paper)
   bootstrap: 200                  # bootstrap replicates for the 95% intervals (mrloc)
-  crlb: false                     # no filtering CRLB: 18 robots x 450 steps is too costly (mrloc)
+  crlb: false                     # no filtering CRLB: it bounds one robot's std, these figures plot the team's RMS (mrloc)
 simulate:
   robots: 18                      # team size (paper)
   steps: 449                      # 450 time steps, k = 0..449 (paper)

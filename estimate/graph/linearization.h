@@ -107,9 +107,10 @@ class NormalEquations {
       if (exact) {
         ExactEdgeHessian(e, x_u, x_v, &Huu, &Hvv, &Hvu);
       } else {
-        Hvv.noalias() = Jv.transpose() * Jv;
-        Huu.noalias() = Ju.transpose() * Ju;
-        Hvu.noalias() = Jv.transpose() * Ju;
+        // Only the blocks of free ends (a prior or landmark edge has one).
+        if (free_v) Hvv.noalias() = Jv.transpose() * Jv;
+        if (free_u) Huu.noalias() = Ju.transpose() * Ju;
+        if (free_u && free_v) Hvu.noalias() = Jv.transpose() * Ju;
       }
       if (dense_) {
         if (free_v) H_dense_.block<6, 6>(6 * e.v, 6 * e.v) += Hvv;

@@ -7,6 +7,7 @@
 
 #include "datasets/sim/simulator.h"
 #include "estimate/estimators/rpgo.h"
+#include "estimate/graph/linearization.h"
 #include "evaluate/consistency.h"
 #include "evaluate/crlb.h"
 #include "evaluate/errors.h"
@@ -54,6 +55,42 @@ Eigen::VectorXd Residuals(const PoseGraphCost& cost, const std::vector<SE3>& x) 
     for (int i = 0; i < res.dim; ++i) r.push_back(res.r[i]);
   }
   return Eigen::Map<Eigen::VectorXd>(r.data(), static_cast<long>(r.size()));
+}
+
+// Issue 16: the filtering bound comes from the information recursion over the steps; it must
+// equal the marginal of the whole of G(k)'s information (one sparse factorization per step, as
+// before) at every step and robot, here for 3 robots with pose and distance rows.
+TEST(Crlb, FilteringRecursionEqualsTheMarginalOfEveryG) {
+  SimOptions o;
+  o.robots = 3;
+  o.steps = 12;
+  o.range = 100;
+  o.drop_fraction = 0.3;
+  o.initial_rot_sigma = 0.01;
+  o.initial_trans_sigma = 0.02;
+  MeasurementSet set = Simulate(o, 4);
+  o.type = MeasurementType::kDistance;
+  for (const InterRobotRow& r : Simulate(o, 4).inter_robot) set.inter_robot.push_back(r);
+  std::stable_sort(set.inter_robot.begin(), set.inter_robot.end(), [](const auto& a, const auto& b) { return a.k < b.k; });
+  const auto rows = Crlb(set, {});
+  ASSERT_EQ(rows.size(), 3u * 13u);
+  CostOptions co;
+  co.weighting = Weighting::kCovariance;
+  for (int k = 0; k <= set.LastStep(); ++k) {
+    const MeasurementGraph g = BuildGraph(set, k);
+    const GraphCost c = BuildCost(g, co);
+    std::vector<SE3> x(c.cost.num_nodes());
+    for (std::size_t u = 0; u < c.variable.size(); ++u)
+      if (c.variable[u] != kGroundedIndex) x[c.variable[u]] = set.truth->at(g.nodes()[u]);
+    std::vector<int> vars;
+    for (int robot = 1; robot <= 3; ++robot) vars.push_back(c.variable[g.IndexOf({robot, k})]);
+    const std::vector<Mat6> P = MarginalCovariances(c.cost, x, vars);
+    for (int i = 0; i < 3; ++i) {
+      const CrlbRow& r = rows[3 * k + i];
+      ASSERT_EQ(r.id, (PoseId{i + 1, k}));
+      EXPECT_LT((r.covariance - P[i]).norm(), 1e-9 * P[i].norm()) << "k " << k << " robot " << i + 1;
+    }
+  }
 }
 
 TEST(Crlb, TwoRobotsMatchAnIndependentInformationMatrix) {
