@@ -11,4 +11,5 @@ target_link_libraries(bench_study PRIVATE mrloc::pipeline benchmark::benchmark_m
 target_compile_definitions(bench_study PRIVATE MRLOC_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
 
 add_executable(bench_detect bench_detect.cpp)
-target_link_libraries(bench_detect PRIVATE mrloc::detect mrloc::datasets benchmark::benchmark_main mrloc_warnings)
+target_link_libraries(bench_detect PRIVATE mrloc::pipeline benchmark::benchmark_main mrloc_warnings)
+target_compile_definitions(bench_detect PRIVATE MRLOC_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")

@@ -48,7 +48,9 @@ void BootstrapStatistics::AddTrial(std::uint64_t trial, const std::vector<PoseEr
     t.sr += e.e_rot * e.e_rot;
   }
   if (replicates_ == 0) return;
-  std::vector<int> w(replicates_);
+  // Without a branch on w = 0, so that the loops below vectorize: adding 0·x to a finite sum
+  // leaves it bit-identical.
+  std::vector<double> w(replicates_);
   for (int b = 0; b < replicates_; ++b) w[b] = Weight(seed_, trial, b);
   auto init = [&](Acc& a) {
     if (a.w.empty()) {
@@ -61,17 +63,20 @@ void BootstrapStatistics::AddTrial(std::uint64_t trial, const std::vector<PoseEr
     init(a);
     init(t);
     const double sq = e.e_t.squaredNorm(), sr = e.e_rot * e.e_rot;
+    const double ex = e.e_t.x(), ey = e.e_t.y(), ez = e.e_t.z();
+    const double* wb = w.data();
+    double *aw = a.w.data(), *ax = a.sx.data(), *ay = a.sy.data(), *az = a.sz.data(), *aq = a.sq.data(),
+           *ar = a.sr.data(), *tw = t.w.data(), *tq = t.sq.data(), *tr = t.sr.data();
     for (int b = 0; b < replicates_; ++b) {
-      if (w[b] == 0) continue;
-      a.w[b] += w[b];
-      a.sx[b] += w[b] * e.e_t.x();
-      a.sy[b] += w[b] * e.e_t.y();
-      a.sz[b] += w[b] * e.e_t.z();
-      a.sq[b] += w[b] * sq;
-      a.sr[b] += w[b] * sr;
-      t.w[b] += w[b];
-      t.sq[b] += w[b] * sq;
-      t.sr[b] += w[b] * sr;
+      aw[b] += wb[b];
+      ax[b] += wb[b] * ex;
+      ay[b] += wb[b] * ey;
+      az[b] += wb[b] * ez;
+      aq[b] += wb[b] * sq;
+      ar[b] += wb[b] * sr;
+      tw[b] += wb[b];
+      tq[b] += wb[b] * sq;
+      tr[b] += wb[b] * sr;
     }
   }
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 #include <iostream>
+#include <optional>
 #include <ostream>
 #include <set>
 #include <sstream>
@@ -132,18 +133,40 @@ std::string AggregateBatch(const BatchRequest& request) {
       BootstrapStatistics stats(request.bootstrap, request.seed);
       NeesStatistics nees;
       std::vector<std::vector<RobotCounts>> counted;
-      for (std::size_t t = 0; t < request.trials.size(); ++t) {
-        const fs::path p = RunPath(request, {t, v, e});
-        std::error_code ec;
-        if (!fs::exists(p, ec)) continue;  // failed: reported by the run
-        const fs::path c = CountsPath(request, {t, v, e});
-        if (fs::exists(c, ec)) counted.push_back(ReadCountsCsv(c));
+      // Trials are read and scored in parallel, kChunk at a time (memory stays flat in the number
+      // of trials), then accumulated in trial order (the statistics do not depend on the jobs).
+      constexpr std::size_t kChunk = 64;
+      struct Loaded {
+        bool done = false;
+        PoseTable truth, est;
         CovarianceTable cov;
-        const PoseTable truth = ReadPoseTable(request.trials[t] / "truth.csv"), est = ReadPoseTable(p, &cov);
-        const std::vector<PoseError> errors = ComputeErrors(truth, est);
-        stats.AddTrial(t, errors);
-        nees.AddTrial(truth, est, cov);
-        for (const auto& [robot, s] : PerRobotErrors(errors)) per_robot[{v + "/" + e, robot}].push_back(s);
+        std::vector<PoseError> errors;
+        std::optional<std::vector<RobotCounts>> counts;
+      };
+      for (std::size_t first = 0; first < request.trials.size(); first += kChunk) {
+        const std::size_t n = std::min(kChunk, request.trials.size() - first);
+        std::vector<Loaded> chunk(n);
+        ParallelFor(static_cast<long>(n), request.jobs, OnError::kStop, [&](long i, int) {
+          const std::size_t t = first + static_cast<std::size_t>(i);
+          const fs::path p = RunPath(request, {t, v, e});
+          std::error_code ec;
+          if (!fs::exists(p, ec)) return;  // failed: reported by the run
+          Loaded& l = chunk[i];
+          const fs::path c = CountsPath(request, {t, v, e});
+          if (fs::exists(c, ec)) l.counts = ReadCountsCsv(c);
+          l.truth = ReadPoseTable(request.trials[t] / "truth.csv");
+          l.est = ReadPoseTable(p, &l.cov);
+          l.errors = ComputeErrors(l.truth, l.est);
+          l.done = true;
+        });
+        for (std::size_t i = 0; i < n; ++i) {
+          const Loaded& l = chunk[i];
+          if (!l.done) continue;
+          if (l.counts) counted.push_back(*l.counts);
+          stats.AddTrial(first + i, l.errors);
+          nees.AddTrial(l.truth, l.est, l.cov);
+          for (const auto& [robot, s] : PerRobotErrors(l.errors)) per_robot[{v + "/" + e, robot}].push_back(s);
+        }
       }
       groups.push_back({v, e, stats.Rows(), stats.TeamRows()});
       if (!counted.empty()) counts.push_back(SummarizeCounts(v, e, counted, request.bootstrap, request.seed));

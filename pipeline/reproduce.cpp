@@ -19,6 +19,7 @@
 #include "pipeline/batch.h"
 #include "pipeline/config.h"
 #include "pipeline/progress.h"
+#include "pipeline/worker_pool.h"
 
 #ifndef MRLOC_CONFIG_DIR
 #define MRLOC_CONFIG_DIR "configs"
@@ -127,16 +128,19 @@ ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& i
     const fs::path dir = report.out / (study.sweep.empty() ? "all" : study.sweep + "=" + value);
     const std::string label = study.sweep.empty() ? "" : study.sweep + "=" + value;
     // Simulate the missing trials; a trial directory appears whole or not at all.
+    // Trials are independent (trial t's seed is TrialSeed(seed, t)), so they are simulated in
+    // parallel, in the worker pool of batch.
     std::vector<fs::path> trials;
+    for (int t = 0; t < study.trials; ++t) trials.push_back(dir / "sim" / TrialName(t));
     Progress progress("simulate " + (label.empty() ? "trials" : label), study.trials, log, io.terminal,
                       io.log == nullptr);
-    for (int t = 0; t < study.trials; ++t) {
-      trials.push_back(dir / "sim" / TrialName(t));
+    PoolCallbacks on;
+    on.on_done = [&](long done) { progress.Update(done); };
+    ParallelFor(study.trials, request.jobs, OnError::kStop, [&](long t, int) {
       std::error_code ec;
-      if (fs::exists(trials.back(), ec)) continue;
-      WriteMeasurementSetAtomic(trials.back(), SimulateTrial(sim, static_cast<std::uint64_t>(study.seed), t));
-      progress.Update(t + 1);
-    }
+      if (fs::exists(trials[t], ec)) return;
+      WriteMeasurementSetAtomic(trials[t], SimulateTrial(sim, static_cast<std::uint64_t>(study.seed), static_cast<int>(t)));
+    }, on);
     progress.Finish();
     BatchRequest batch;
     batch.trials = trials;

@@ -59,6 +59,11 @@ struct RunConfig {
   std::string relative;               // precomputed inter-robot measurements (optional)
   std::string landmarks;              // landmark map landmark,x,y,z in the world frame (optional)
   std::string landmark_relative;      // landmark sightings, as relative.csv with `landmark` (optional)
+  // apriltag quad_decimate of every camera's detection: quads are found on an image this many
+  // times smaller, then their edges are refined at full resolution (apriltag, then mrloc's
+  // sub-pixel refinement). 2: 3.1× faster than 1 on the rendered runs, as accurate
+  // (docs/detection.md); 1: apriltag on the full image, for tags only a few pixels across
+  double detect_decimate = 2;
   TruthSource truth_source = TruthSource::kFile;  // overhead | file
   std::string truth_camera, truth_pose, truth_images;  // overhead: camera, pose file, images.csv
   std::string truth_file;             // file: t,robot,x,y,z,qw,qx,qy,qz or t,robot,x,y,heading
@@ -76,6 +81,7 @@ struct RunConfig {
     v("relative", relative);
     v("landmarks", landmarks);
     v("landmark_relative", landmark_relative);
+    v("detect_decimate", detect_decimate);
   }
   // Section `ground_truth` of run.yaml.
   void VisitTruthFields(FieldVisitor& v) {

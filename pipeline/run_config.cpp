@@ -1,5 +1,6 @@
 // run.yaml (docs/run-format.md): its schema is the fields of RunConfig and RunRobotConfig
 // (run.h); this file reads and checks it, and writes the values in effect.
+#include <cmath>
 #include <sstream>
 
 #include "estimate/common/error.h"
@@ -53,6 +54,8 @@ RunConfig LoadRunConfig(const fs::path& run_dir) {
     run.robots.push_back(rc);
   }
   if (!(run.dt > 0)) throw InputError(file, 0, "run.dt must be > 0");
+  if (!(run.detect_decimate >= 1) || !std::isfinite(run.detect_decimate))
+    throw InputError(file, 0, "run.detect_decimate must be >= 1");
   if (run.steps < 0) throw InputError(file, 0, "run.steps must be >= 0");
   // Every referenced file must exist: a missing stream is a clear error, never a silent drop.
   auto need = [&](const std::string& key, const std::string& rel) {

@@ -32,3 +32,4 @@ recorded_run:
   jpeg_quality: 90        # jpg only
   tag_size: 0.16          # the 4 side tags of each box target, m
   top_tag_size: 0.2       # the top tag seen by the overhead camera, m
+  detect_decimate: 2      # written to run.yaml: apriltag quad_decimate of every camera (docs/run-format.md)

@@ -202,6 +202,7 @@ std::string RunYaml(const RecordedRunOptions& o, int steps) {
     << "  t0: 0                # time of step 0, s\n"
     << "  steps: " << steps << "          # K + 1\n"
     << "  targets: calib/targets.yaml\n"
+    << "  detect_decimate: " << FormatDouble(o.detect_decimate) << "   # apriltag quad_decimate of every camera\n"
     << "ground_truth:\n"
     << "  source: overhead\n"
     << "  camera: calib/overhead_cam.yaml\n"
@@ -227,6 +228,7 @@ std::string RunYaml(const RecordedRunOptions& o, int steps) {
 void RecordedRunOptions::Validate() const {
   auto fail = [](const std::string& w) { throw UsageError("recorded_run: " + w); };
   if (robots < 2) fail("robots must be >= 2");
+  if (!(detect_decimate >= 1)) fail("detect_decimate must be >= 1");
   if (!(duration > 0) || !(dt > 0) || dt > duration) fail("duration and dt must be positive, dt <= duration");
   if (!(speed >= 0) || !(spacing > 0.5)) fail("speed must be >= 0 and spacing > 0.5 m");
   if (!(wheel_radius > 0) || !(track_width > 0) || !(ticks_per_rev >= 1)) fail("wheel geometry must be positive");

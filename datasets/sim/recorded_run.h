@@ -50,6 +50,8 @@ struct RecordedRunOptions {
   int jpeg_quality = 90;
   double tag_size = 0.16;         // side tags of each robot's box target, m
   double top_tag_size = 0.20;     // the top tag, for the overhead camera, m
+  // Processing
+  double detect_decimate = 2;     // run.yaml's run.detect_decimate (docs/run-format.md)
 
   void Validate() const;          // throws UsageError
   // The fields above, for config files and the values in effect (estimate/common/fields.h).
@@ -82,6 +84,7 @@ struct RecordedRunOptions {
     v("jpeg_quality", jpeg_quality);
     v("tag_size", tag_size);
     v("top_tag_size", top_tag_size);
+    v("detect_decimate", detect_decimate);
   }
 };
 

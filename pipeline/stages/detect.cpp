@@ -18,6 +18,7 @@ DetectRequest RunDetectRequest(const ProcessContext& c, const std::string& image
   d.targets = c.run.Path(c.run.targets);
   d.out = out;
   d.detector.family = ReadTargetMap(d.targets).family;
+  d.detector.decimate = c.run.detect_decimate;
   return d;
 }
 

@@ -17,6 +17,9 @@ inline RecordedRunOptions TinyRun() {
   o.overhead_f = 400;
   o.overhead_height_m = 3.0;
   o.drop_fraction = 0.2;
+  // Full-resolution detection: on 320×240 frames the tags are too few pixels across to find on a
+  // half-size image; the golden process outputs were pinned with it.
+  o.detect_decimate = 1;
   return o;
 }
 
