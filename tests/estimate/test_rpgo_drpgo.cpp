@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "common/test_util.h"
+#include "datasets/io/measurement_io.h"
 #include "datasets/sim/simulator.h"
 #include "estimate/estimators/dr.h"
 #include "estimate/estimators/drpgo.h"
@@ -164,9 +165,10 @@ TEST(Drpgo, EveryLocalSolveMatchesAnIndependentRebuild) {
 }
 
 // Issue 16: the default local solver (LM) reaches Algorithm 1's minimizer on every G_i(k), for
-// every type, on noisy simulated sets (3 seeds, 5 robots, with a second sensor on a pair), both
-// at ε = 1e-10 (the landmark graphs: test_landmarks.cpp). Each solve stops at ‖grad f‖ ≤ ε, so the
-// two differ by about ε/λ_min(H) per solve, and the chained priors carry it on.
+// every type, on noisy simulated sets (3 seeds, 5 robots, with a second sensor on a pair) and on
+// every committed set, the MR.CLAM excerpt's landmark sightings included, both at ε = 1e-10.
+// Each solve stops at ‖grad f‖ ≤ ε, so the two differ by about ε/λ_min(H) per solve, and the
+// chained priors carry it on.
 TEST(Drpgo, LevenbergMarquardtEqualsAlgorithm1OnEveryLocalGraph) {
   std::vector<std::pair<std::string, MeasurementSet>> sets;
   for (std::uint64_t seed : {1u, 2u, 3u}) {
@@ -179,6 +181,11 @@ TEST(Drpgo, LevenbergMarquardtEqualsAlgorithm1OnEveryLocalGraph) {
       sets.emplace_back(std::string(ToString(type)) + " seed " + std::to_string(seed), set);
     }
   }
+  // And the committed sets: tests/data/tiny and the golden sets (the MR.CLAM excerpt's real
+  // distance, bearing and position rows, with its landmark sightings).
+  for (const std::string rel : {"tiny", "golden/sets/pose", "golden/sets/orientation", "golden/sets/position",
+                                "golden/sets/bearing", "golden/sets/distance", "golden/sets/mrclam"})
+    sets.emplace_back(rel, ReadMeasurementSet(test::TestData(rel)));
   for (const auto& [name, set] : sets) {
     DrpgoOptions gd, lm;
     gd.descent.epsilon = lm.descent.epsilon = 1e-10;
@@ -199,7 +206,9 @@ TEST(Drpgo, LevenbergMarquardtEqualsAlgorithm1OnEveryLocalGraph) {
       worst = std::max({worst, (T.translation() - U.translation()).norm(), SO3::Distance(T.rotation(), U.rotation())});
     }
     EXPECT_LT(worst, 1e-8) << name;
-    EXPECT_LT(lm_iterations, gd_iterations) << name;
+    if (gd_iterations > 0) {  // tiny's rows agree with its dead reckoning: nothing to iterate
+      EXPECT_LT(lm_iterations, gd_iterations) << name;
+    }
   }
 }
 
