@@ -6,7 +6,6 @@
 // overhead truth against the simulator's truth (median and 95th percentile).
 #include <benchmark/benchmark.h>
 
-#include <algorithm>
 #include <filesystem>
 #include <random>
 
@@ -16,6 +15,7 @@
 #include "datasets/io/csv.h"
 #include "datasets/io/measurement_io.h"
 #include "datasets/sim/recorded_run.h"
+#include "evaluate/bootstrap.h"
 #include "pipeline/detect_command.h"
 #include "pipeline/run.h"
 
@@ -105,14 +105,6 @@ const std::filesystem::path& RenderedRun() {
     return d;
   }();
   return dir;
-}
-
-double Percentile(std::vector<double> v, double p) {
-  std::sort(v.begin(), v.end());
-  const double i = p * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(i);
-  const std::size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (v[hi] - v[lo]) * (i - static_cast<double>(lo));
 }
 
 // Errors of `est` (k, robot) poses, or of relative poses T_{B_i B_j} from inter_robot.csv, against

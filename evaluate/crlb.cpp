@@ -13,10 +13,8 @@ namespace mrloc {
 
 namespace {
 
-// The marginal covariances of `ids` in G (at the truth).
-std::vector<CrlbRow> Marginals(const MeasurementGraph& g, const PoseTable& truth, const std::vector<PoseId>& ids,
-                               const CostOptions& cost_options) {
-  const GraphCost c = BuildCost(g, cost_options);
+// The true value of every variable of c, the cost of g.
+std::vector<SE3> TruthValues(const MeasurementGraph& g, const GraphCost& c, const PoseTable& truth) {
   std::vector<SE3> x(c.cost.num_nodes());
   for (std::size_t u = 0; u < c.variable.size(); ++u) {
     if (c.variable[u] == kGroundedIndex) continue;
@@ -26,34 +24,34 @@ std::vector<CrlbRow> Marginals(const MeasurementGraph& g, const PoseTable& truth
                        std::to_string(g.nodes()[u].k) + " (truth.csv must cover every node)");
     x[c.variable[u]] = it->second;
   }
+  return x;
+}
+
+CrlbRow Row(const PoseId& id, const Mat6& P) {
+  return {id, std::sqrt(P.topLeftCorner<3, 3>().trace()), std::sqrt(P.bottomRightCorner<3, 3>().trace()), P};
+}
+
+// The marginal covariances of `ids` in G (at the truth).
+std::vector<CrlbRow> Marginals(const MeasurementGraph& g, const PoseTable& truth, const std::vector<PoseId>& ids,
+                               const CostOptions& cost_options) {
+  const GraphCost c = BuildCost(g, cost_options);
   std::vector<int> vars;
   for (const PoseId& id : ids) vars.push_back(c.variable[g.IndexOf(id)]);
-  const std::vector<Mat6> P = MarginalCovariances(c.cost, x, vars);
+  const std::vector<Mat6> P = MarginalCovariances(c.cost, TruthValues(g, c, truth), vars);
   std::vector<CrlbRow> rows;
-  for (std::size_t i = 0; i < ids.size(); ++i)
-    rows.push_back({ids[i], std::sqrt(P[i].topLeftCorner<3, 3>().trace()), std::sqrt(P[i].bottomRightCorner<3, 3>().trace()),
-                    P[i]});
+  for (std::size_t i = 0; i < ids.size(); ++i) rows.push_back(Row(ids[i], P[i]));
   return rows;
 }
 
-// The information of graph g at the truth, dense (lower triangle), and each node's variable.
+// The information of graph g at the truth (dense, both triangles), and each node's variable.
 struct Information {
-  Eigen::MatrixXd H;  // lower triangle
+  Eigen::MatrixXd H;
   GraphCost cost;
 };
 Information InformationAtTruth(const MeasurementGraph& g, const PoseTable& truth, const CostOptions& co) {
   Information info{Eigen::MatrixXd(), BuildCost(g, co)};
-  std::vector<SE3> x(info.cost.cost.num_nodes());
-  for (std::size_t u = 0; u < info.cost.variable.size(); ++u) {
-    if (info.cost.variable[u] == kGroundedIndex) continue;
-    const auto it = truth.find(g.nodes()[u]);
-    if (it == truth.end())
-      throw InputError("crlb: no truth for robot " + std::to_string(g.nodes()[u].robot) + " at step " +
-                       std::to_string(g.nodes()[u].k) + " (truth.csv must cover every node)");
-    x[info.cost.variable[u]] = it->second;
-  }
   NormalEquations ne(info.cost.cost, NormalEquations::Storage::kDense);
-  ne.Build(x);
+  ne.Build(TruthValues(g, info.cost, truth));
   info.H = ne.HDense().selfadjointView<Eigen::Lower>();
   return info;
 }
@@ -105,7 +103,7 @@ std::vector<CrlbRow> FilteringCrlb(const MeasurementSet& set, const CostOptions&
       cur.push_back(info.cost.variable[g.IndexOf({robot, k})]);
       if (k > 0) prev.push_back(info.cost.variable[g.IndexOf({robot, k - 1})]);
     }
-    Eigen::MatrixXd Acc = Gather(info.H, cur, cur);
+    const Eigen::MatrixXd Acc = Gather(info.H, cur, cur);
     if (k == 0) {
       Lambda = Acc;
     } else {
@@ -117,11 +115,7 @@ std::vector<CrlbRow> FilteringCrlb(const MeasurementSet& set, const CostOptions&
     const Eigen::MatrixXd P_delta = Factor(Lambda).solve(Eigen::MatrixXd::Identity(Lambda.rows(), Lambda.cols()));
     int i = 0;
     for (const auto& [robot, T] : set.initial) {
-      Mat6 A = Mat6::Identity();  // ξ = A δ: ρ = Rᵀδ_t (MarginalCovariances)
-      A.topLeftCorner<3, 3>() = set.truth->at({robot, k}).rotation().matrix().transpose();
-      Mat6 P = A * P_delta.block<6, 6>(6 * i, 6 * i) * A.transpose();
-      P = 0.5 * (P + P.transpose()).eval();
-      rows.push_back({{robot, k}, std::sqrt(P.topLeftCorner<3, 3>().trace()), std::sqrt(P.bottomRightCorner<3, 3>().trace()), P});
+      rows.push_back(Row({robot, k}, XiCovariance(set.truth->at({robot, k}), P_delta.block<6, 6>(6 * i, 6 * i))));
       ++i;
     }
     if (progress) progress(k, K);

@@ -102,31 +102,28 @@ CountsSummary SummarizeCounts(const std::string& variant, const std::string& est
   bool operations = true;
   for (const auto& t : trials)
     for (const RobotCounts& r : t) operations = operations && r.operations >= 0;
-  std::vector<std::string> names{"iterations", "linear_iterations", "messages", "numbers"};
-  if (operations) names.push_back("operations");
-  auto value = [](const RobotCounts& r, const std::string& n) -> double {
-    if (n == "iterations") return static_cast<double>(r.iterations);
-    if (n == "linear_iterations") return static_cast<double>(r.linear_iterations);
-    if (n == "messages") return static_cast<double>(r.messages);
-    if (n == "numbers") return static_cast<double>(r.numbers);
-    return static_cast<double>(r.operations);
-  };
+  std::vector<std::pair<std::string, long RobotCounts::*>> fields{{"iterations", &RobotCounts::iterations},
+                                                                  {"linear_iterations", &RobotCounts::linear_iterations},
+                                                                  {"messages", &RobotCounts::messages},
+                                                                  {"numbers", &RobotCounts::numbers}};
+  if (operations) fields.emplace_back("operations", &RobotCounts::operations);
   // Columns 2q: the robots' mean in each trial; 2q + 1: the largest robot's.
-  std::vector<std::vector<double>> columns(2 * names.size());
+  std::vector<std::vector<double>> columns(2 * fields.size());
   for (const auto& t : trials) {
-    for (std::size_t q = 0; q < names.size(); ++q) {
+    for (std::size_t q = 0; q < fields.size(); ++q) {
       double sum = 0, max = 0;
       for (const RobotCounts& r : t) {
-        sum += value(r, names[q]);
-        max = std::max(max, value(r, names[q]));
+        const double v = static_cast<double>(r.*fields[q].second);
+        sum += v;
+        max = std::max(max, v);
       }
       columns[2 * q].push_back(sum / static_cast<double>(t.size()));
       columns[2 * q + 1].push_back(max);
     }
   }
   const std::vector<MeanInterval> m = BootstrapMeans(columns, replicates, seed);
-  for (std::size_t q = 0; q < names.size(); ++q) {
-    s.quantities.push_back({names[q], m[2 * q].mean, m[2 * q].lo, m[2 * q].hi, m[2 * q + 1].mean, m[2 * q + 1].lo,
+  for (std::size_t q = 0; q < fields.size(); ++q) {
+    s.quantities.push_back({fields[q].first, m[2 * q].mean, m[2 * q].lo, m[2 * q].hi, m[2 * q + 1].mean, m[2 * q + 1].lo,
                             m[2 * q + 1].hi});
   }
   return s;

@@ -66,14 +66,16 @@ std::vector<Mat6> MarginalCovariances(const PoseGraphCost& cost, const std::vect
   for (std::size_t i = 0; i < vars.size(); ++i) E.block<6, 6>(6 * vars[i], 6 * static_cast<long>(i)).setIdentity();
   const Eigen::MatrixXd X = ldlt.solve(E);
   std::vector<Mat6> out;
-  for (std::size_t i = 0; i < vars.size(); ++i) {
-    Mat6 A = Mat6::Identity();  // ξ = A δ: ρ = Rᵀδ_t
-    A.topLeftCorner<3, 3>() = x[vars[i]].rotation().matrix().transpose();
-    const Mat6 P_delta = X.block<6, 6>(6 * vars[i], 6 * static_cast<long>(i));
-    const Mat6 P = A * P_delta * A.transpose();
-    out.push_back(0.5 * (P + P.transpose()));
-  }
+  for (std::size_t i = 0; i < vars.size(); ++i)
+    out.push_back(XiCovariance(x[vars[i]], X.block<6, 6>(6 * vars[i], 6 * static_cast<long>(i))));
   return out;
+}
+
+Mat6 XiCovariance(const SE3& x, const Mat6& P_delta) {
+  Mat6 A = Mat6::Identity();  // ξ = A δ: ρ = Rᵀδ_t
+  A.topLeftCorner<3, 3>() = x.rotation().matrix().transpose();
+  const Mat6 P = A * P_delta * A.transpose();
+  return 0.5 * (P + P.transpose());
 }
 
 }  // namespace mrloc

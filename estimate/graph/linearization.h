@@ -23,6 +23,10 @@ namespace mrloc {
 void ExactEdgeHessian(const CostEdge& e, const SE3& x_u, const SE3& x_v, Mat66* Huu, Mat66* Hvv,
                       Mat66* Hvu);
 
+// The covariance of ξ in x·Exp(ξ), ξ = [ρ; φ], from that of the cost's local coordinates
+// δ = [δ_t; δ_R] at x (δ_t = Rρ, δ_R = φ), symmetrized.
+Mat6 XiCovariance(const SE3& x, const Mat6& P_delta);
+
 // The covariances of variables `vars` of a weighted cost at x: the diagonal 6×6 blocks of
 // H⁻¹ (H = JᵀJ, the Fisher information of whitened residuals at x), each converted from the
 // cost's local coordinates [δ_t; δ_R] to ξ = [ρ; φ] of T·Exp(ξ) (δ_t = Rρ, δ_R = φ). H must be
