@@ -96,19 +96,30 @@ void BM_DepgoLocalSolve(benchmark::State& state) {
 }
 BENCHMARK(BM_DepgoLocalSolve)->DenseRange(1, 4)->Unit(benchmark::kMicrosecond);
 
+// The default simulator's 5-robot loops with pose measurements, steps 0..K.
+MeasurementSet SimulatedLoops(int K) {
+  SimOptions o;
+  o.steps = K;
+  return Simulate(o, 1);
+}
+
+// rpgo with options `ro` after steps 0..k − 1 of `set`.
+Rpgo RpgoBefore(const RpgoOptions& ro, const MeasurementSet& set, const std::vector<StepRows>& steps, int k) {
+  Rpgo rpgo(ro);
+  rpgo.Reset({set.initial, set.initial_cov});
+  for (int s = 0; s < k; ++s) rpgo.Step({s, steps[s]});
+  return rpgo;
+}
+
 // Arg 1: 0 the paper's unit weights, 1 weighting: covariance (the simulator's covariances; LM
 // without the exact-Hessian fallback, levenberg_marquardt.h).
 void BM_RpgoStep(benchmark::State& state) {
   const int k = static_cast<int>(state.range(0));
-  SimOptions o;
-  o.steps = k;
-  const MeasurementSet set = Simulate(o, 1);
+  const MeasurementSet set = SimulatedLoops(k);
   const auto steps = set.RowsByStep();
   RpgoOptions ro;
   if (state.range(1) == 1) ro.weighting = Weighting::kCovariance;
-  Rpgo before(ro);
-  before.Reset({set.initial, set.initial_cov});
-  for (int s = 0; s < k; ++s) before.Step({s, steps[s]});
+  const Rpgo before = RpgoBefore(ro, set, steps, k);
   long iterations = 0, runs = 0;
   for (auto _ : state) {
     state.PauseTiming();
@@ -122,6 +133,71 @@ void BM_RpgoStep(benchmark::State& state) {
   state.counters["lm_iterations"] = static_cast<double>(iterations) / static_cast<double>(runs);
 }
 BENCHMARK(BM_RpgoStep)->ArgsProduct({{50, 100, 200}, {0, 1}})->Unit(benchmark::kMillisecond);
+
+// One `rpgo` step with solver: incremental, averaged over the 250 steps after k = 200, 1,000 and
+// 4,000 (one period of the loops, on which the robots drift apart and meet again: the work per
+// step rises and falls with it), unit-weighted and weighted, on BM_RpgoStep's runs; arg 2 is the
+// relinearization threshold's exponent (β = 10^-arg). Counters: blocks eliminated, solved and
+// relinearized per step.
+void BM_RpgoIncrementalStep(benchmark::State& state) {
+  const int k = static_cast<int>(state.range(0));
+  constexpr int kSteps = 250;
+  const MeasurementSet set = SimulatedLoops(k + kSteps);
+  const auto steps = set.RowsByStep();
+  RpgoOptions ro;
+  ro.solver = RpgoSolver::kIncremental;
+  if (state.range(1) == 1) ro.weighting = Weighting::kCovariance;
+  ro.relinearize_threshold = std::pow(10.0, -static_cast<double>(state.range(2)));
+  Rpgo rpgo = RpgoBefore(ro, set, steps, k);
+  long eliminated = 0, solved = 0, relinearized = 0, runs = 0;
+  double gradient = 0;
+  for (auto _ : state) {
+    const StepOutput out = rpgo.Step({k + static_cast<int>(runs), steps[k + runs]});
+    gradient = std::max(gradient, out.solves[0].final_gradient_norm);
+    eliminated += rpgo.chain().stats().eliminated;
+    solved += rpgo.chain().stats().substituted;
+    relinearized += rpgo.chain().stats().relinearized;
+    ++runs;
+  }
+  const auto per_step = [&](long n) { return static_cast<double>(n) / static_cast<double>(runs); };
+  state.counters["eliminated"] = per_step(eliminated);
+  state.counters["solved"] = per_step(solved);
+  state.counters["relinearized"] = per_step(relinearized);
+  state.counters["max_gradient"] = gradient;
+}
+BENCHMARK(BM_RpgoIncrementalStep)
+    ->ArgsProduct({{200, 1000, 4000}, {0, 1}, {9, 6}})
+    ->Iterations(250)
+    ->Unit(benchmark::kMillisecond);
+
+// One `rpgo` step with the default solver (the full LM re-solve of G(k)) at k = 200, 1,000 and
+// 4,000 on BM_RpgoIncrementalStep's run, unit-weighted: G(k − 1) is solved incrementally (a
+// full run to k = 4,000 would take hours), then step k is the LM re-solve that Rpgo::Step does,
+// from the same warm start (the step k − 1 solution and dead reckoning from it).
+void BM_RpgoFullStepLong(benchmark::State& state) {
+  const int k = static_cast<int>(state.range(0));
+  const MeasurementSet set = SimulatedLoops(k);
+  const auto steps = set.RowsByStep();
+  RpgoOptions ro;
+  ro.solver = RpgoSolver::kIncremental;
+  const Rpgo before = RpgoBefore(ro, set, steps, k);
+  MeasurementGraph graph = before.graph();
+  std::vector<SE3> warm = before.values();
+  GrowGraph(set.initial, steps[k], &graph, set.initial_cov);
+  const auto odometry = OdometryOf(StepInput{k, steps[k]}, set.initial);
+  for (const auto& [robot, T] : set.initial)
+    warm.push_back(warm[before.graph().IndexOf({robot, k - 1})] * *odometry.at(robot));
+  long iterations = 0, runs = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    std::vector<SE3> values = warm;
+    state.ResumeTiming();
+    iterations += SolveGraph(graph, &values, RpgoOptions{}).iterations;
+    ++runs;
+  }
+  state.counters["lm_iterations"] = static_cast<double>(iterations) / static_cast<double>(runs);
+}
+BENCHMARK(BM_RpgoFullStepLong)->Arg(200)->Arg(1000)->Arg(4000)->Iterations(3)->Unit(benchmark::kMillisecond);
 
 // One epgo or mrpt step (a warm-started re-solve of G(k)), as BM_RpgoStep's unit-weighted case.
 template <typename E>

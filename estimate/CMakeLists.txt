@@ -25,6 +25,7 @@ add_library(mrloc_estimate
   lie/so3.cpp
   solvers/epgo_levenberg_marquardt.cpp
   solvers/gradient_descent.cpp
+  solvers/incremental_chain.cpp
   solvers/levenberg_marquardt.cpp
 )
 add_library(mrloc::estimate ALIAS mrloc_estimate)

@@ -12,6 +12,7 @@ std::string_view ToString(Termination t) {
     case Termination::kMaxIterations: return "max_iterations";
     case Termination::kNoProgress: return "no_progress";
     case Termination::kFunctionTolerance: return "function_tolerance";
+    case Termination::kStepTolerance: return "step_tolerance";
   }
   return "unknown";
 }

@@ -28,6 +28,7 @@ enum class Termination {
   kMaxIterations,
   kNoProgress,        // the line search found no decrease
   kFunctionTolerance, // an accepted step lowered the cost by less than a set fraction (EPGO's LM)
+  kStepTolerance,     // every Gauss–Newton step below the relinearization threshold (incremental)
 };
 std::string_view ToString(Termination t);
 

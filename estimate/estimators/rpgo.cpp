@@ -11,6 +11,7 @@ void RpgoOptions::Validate() const {
   if (max_iterations < 0) throw UsageError("rpgo: max_iterations must be >= 0");
   Gd().Validate();
   Lm().Validate();
+  Incremental().Validate();
   ValidateLandmarkGate(landmark_gate, "rpgo");
   if (!(known_prior_sigma > 0)) throw UsageError("rpgo: known_prior_sigma must be > 0");
 }
@@ -35,6 +36,16 @@ LevenbergMarquardtOptions RpgoOptions::Lm() const {
   return o;
 }
 
+IncrementalOptions RpgoOptions::Incremental() const {
+  IncrementalOptions o;
+  o.epsilon = epsilon;
+  o.relinearize_threshold = relinearize_threshold;
+  o.wildfire_threshold = wildfire_threshold;
+  o.exact_hessian_fallback = weighting == Weighting::kUnit;  // as Lm()
+  if (max_iterations > 0) o.max_iterations = max_iterations;
+  return o;
+}
+
 namespace {
 
 // The values of g's variables, taken from values aligned with the graph's nodes.
@@ -46,6 +57,7 @@ std::vector<SE3> VariablesOf(const GraphCost& g, const std::vector<SE3>& values)
 }
 
 SolveSummary SolveCost(const GraphCost& g, std::vector<SE3>* values, const RpgoOptions& options) {
+  MRLOC_CHECK(options.solver != RpgoSolver::kIncremental, "SolveCost: the incremental solver grows with the graph");
   std::vector<SE3> x = VariablesOf(g, *values);
   const SolveSummary s = options.solver == RpgoSolver::kGradientDescent
                              ? MinimizeGradientDescent(g.cost, &x, options.Gd())
@@ -80,6 +92,36 @@ void Rpgo::Reset(const Priors& priors) {
   initial_cov_ = priors.cov;
   graph_ = MeasurementGraph();
   values_.clear();
+  chain_ = IncrementalChain(static_cast<int>(std::max<std::size_t>(initial_.size(), 1)));
+}
+
+SolveSummary Rpgo::StepIncremental(std::size_t old_edges, const std::map<int, SE3>& warm, StepOutput* out) {
+  const int k = graph_.step();
+  const int r = chain_.block_nodes();
+  std::vector<CostEdge> edges;
+  const CostOptions cost = options_.Cost();
+  auto var = [&](PoseId id) { return id.robot == 0 ? kGroundedIndex : graph_.IndexOf(id) - 1; };
+  for (std::size_t e = old_edges; e < graph_.edges().size(); ++e) {
+    const Edge& edge = graph_.edges()[e];
+    edges.push_back(ToCostEdge(edge, var(edge.from), var(edge.to), cost));
+  }
+  std::vector<SE3> start;
+  int i = 0;
+  for (const auto& [robot, T] : initial_) {
+    MRLOC_CHECK(var({robot, k}) == k * r + i++, "node order of step " << k);
+    start.push_back(warm.at(robot));
+  }
+  const SolveSummary s = chain_.AddStep(start, edges, options_.Incremental());
+  for (int v = chain_.first_changed() * r; v < (k + 1) * r; ++v) values_[v + 1] = chain_.Value(v);
+  if (options_.weighting == Weighting::kCovariance) {
+    const Eigen::MatrixXd P = chain_.NewestInformation().inverse();  // the newest block of H⁻¹
+    i = 0;
+    for (const auto& [robot, T] : initial_) {
+      out->cov[robot] = XiCovariance(values_[k * r + i + 1], P.block<6, 6>(6 * i, 6 * i));
+      ++i;
+    }
+  }
+  return s;
 }
 
 StepOutput Rpgo::Step(const StepInput& in) {
@@ -92,6 +134,7 @@ StepOutput Rpgo::Step(const StepInput& in) {
   // Landmark sightings gated against the warm start (graph/gate.h).
   StepOutput out;
   const std::size_t old_nodes = graph_.nodes().size();
+  const std::size_t old_edges = graph_.edges().size();
   out.landmarks_gated = GrowGatedGraph(
       initial_, in.rows, [&](int robot) -> const SE3& { return warm.at(robot); }, options_.landmark_gate, &graph_,
       initial_cov_);
@@ -99,6 +142,11 @@ StepOutput Rpgo::Step(const StepInput& in) {
   for (std::size_t u = old_nodes; u < graph_.nodes().size(); ++u) {
     const PoseId id = graph_.nodes()[u];
     values_[u] = id.robot == 0 ? SE3::Identity() : warm.at(id.robot);
+  }
+  if (options_.solver == RpgoSolver::kIncremental) {
+    out.solves.push_back(StepIncremental(old_edges, warm, &out));
+    for (const auto& [robot, T] : initial_) out.T_0i[robot] = values_[graph_.IndexOf({robot, in.k})];
+    return out;
   }
   const GraphCost cost = BuildCost(graph_, options_.Cost());  // once: the solve and the covariances
   out.solves.push_back(SolveCost(cost, &values_, options_));

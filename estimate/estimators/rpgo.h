@@ -11,6 +11,10 @@
 // 6n(k)-square system whose band grows with r, so O(k) per step and O(K²) for a run of K steps.
 // With `solver: gradient_descent` (Algorithm 1 as printed) a step needs O(κ(k)) iterations with
 // the condition number κ(k) growing like k², i.e. O(k³) per step: only for small graphs.
+// With `solver: incremental` (solvers/incremental_chain.h) a step re-eliminates and re-solves
+// only the steps the new measurements move by more than the relinearization threshold, so its
+// cost does not grow with k: for whole recorded runs (a 4,500-step MR.CLAM dataset). It stops
+// on the same ‖grad f‖ ≤ ε, or when no step from the linearization point exceeds the threshold.
 #pragma once
 
 #include <string>
@@ -18,23 +22,30 @@
 #include "estimate/estimator.h"
 #include "estimate/graph/graph.h"
 #include "estimate/solvers/gradient_descent.h"
+#include "estimate/solvers/incremental_chain.h"
 #include "estimate/solvers/levenberg_marquardt.h"
 
 namespace mrloc {
 
-enum class RpgoSolver { kLevenbergMarquardt, kGradientDescent };
-inline constexpr std::string_view kRpgoSolverNames[] = {"levenberg_marquardt", "gradient_descent"};
+enum class RpgoSolver { kLevenbergMarquardt, kGradientDescent, kIncremental };
+inline constexpr std::string_view kRpgoSolverNames[] = {"levenberg_marquardt", "gradient_descent",
+                                                        "incremental"};
 inline std::span<const std::string_view> EnumNames(RpgoSolver) { return kRpgoSolverNames; }
 
 struct RpgoOptions {
-  RpgoSolver solver = RpgoSolver::kLevenbergMarquardt;  // levenberg_marquardt | gradient_descent
-  double epsilon = 1e-9;        // stop when ‖grad f‖ ≤ ε, for either solver
-  int max_iterations = 0;       // 0: the solver's default (LM 200, GD 100000)
+  // levenberg_marquardt | gradient_descent | incremental (above)
+  RpgoSolver solver = RpgoSolver::kLevenbergMarquardt;
+  double epsilon = 1e-9;        // stop when ‖grad f‖ ≤ ε, for every solver
+  int max_iterations = 0;       // 0: the solver's default (LM 200, GD 100000, incremental 50)
   double alpha = GradientDescentOptions{}.alpha;                 // gradient descent: Armijo α
   double beta = GradientDescentOptions{}.beta;                   // gradient descent: Armijo β
   double sigma = GradientDescentOptions{}.sigma;                 // gradient descent: Armijo σ
   int max_backtracks = GradientDescentOptions{}.max_backtracks;  // gradient descent: halvings
   double initial_lambda = LevenbergMarquardtOptions{}.initial_lambda;  // LM: initial damping
+  // incremental: m and rad; relinearize a step whose Gauss–Newton step exceeds this
+  double relinearize_threshold = IncrementalOptions{}.relinearize_threshold;
+  // incremental: m and rad; back-substitution stops where the steps change by less than this
+  double wildfire_threshold = IncrementalOptions{}.wildfire_threshold;
   // rad; > 0: leave out landmark sightings whose direction is further than this from the one
   // predicted by the robot's warm start (graph/gate.h); 0: use every sighting, as the paper does
   double landmark_gate = 0;
@@ -58,6 +69,8 @@ struct RpgoOptions {
     v("sigma", sigma);
     v("max_backtracks", max_backtracks);
     v("initial_lambda", initial_lambda);
+    v("relinearize_threshold", relinearize_threshold);
+    v("wildfire_threshold", wildfire_threshold);
     v("landmark_gate", landmark_gate);
     v("weighting", weighting);
     v("bearing_residual", bearing_residual);
@@ -66,6 +79,7 @@ struct RpgoOptions {
   CostOptions Cost() const { return {weighting, bearing_residual, known_prior_sigma}; }
   GradientDescentOptions Gd() const;
   LevenbergMarquardtOptions Lm() const;
+  IncrementalOptions Incremental() const;
 };
 
 class Rpgo final : public RegisteredEstimator<Rpgo> {
@@ -84,15 +98,20 @@ class Rpgo final : public RegisteredEstimator<Rpgo> {
   // The graph and values after the last step (for tests and tools).
   const MeasurementGraph& graph() const { return graph_; }
   const std::vector<SE3>& values() const { return values_; }
+  // solver: incremental's state (its work in the last step: chain().stats()).
+  const IncrementalChain& chain() const { return chain_; }
 
  private:
   // Each robot's marginal covariance at step k in the cost of G(k) (linearization.h).
   std::map<int, Mat6> Covariances(const GraphCost& cost, int k) const;
+  // Step k with solver: incremental, after the graph has grown (values_ follow the chain).
+  SolveSummary StepIncremental(std::size_t old_edges, const std::map<int, SE3>& warm, StepOutput* out);
   RpgoOptions options_;
   std::map<int, SE3> initial_;
   std::map<int, Mat6> initial_cov_;
   MeasurementGraph graph_;
   std::vector<SE3> values_;  // aligned with graph_.nodes(); the grounded node stays Identity
+  IncrementalChain chain_{1};  // solver: incremental; variable v is node v + 1
 };
 
 // Solves a measurement graph with the chosen solver, values aligned with graph.nodes()

@@ -116,16 +116,19 @@ GraphCost BuildCost(const MeasurementGraph& graph, const CostOptions& options) {
   int n = 0;
   for (std::size_t u = 0; u < nodes.size(); ++u)
     if (nodes[u].robot != 0) var[u] = n++;
-  const bool weighted = options.weighting == Weighting::kCovariance;
   std::vector<CostEdge> edges;
   edges.reserve(graph.edges().size());
-  for (const Edge& e : graph.edges()) {
-    CostEdge c{var[graph.IndexOf(e.from)], var[graph.IndexOf(e.to)], e.z, KnownFrame(e)};
-    c.bearing = weighted ? BearingResidual::kAngle : options.bearing;
-    if (weighted) c.whiten = Whitening(e, options);
-    edges.push_back(std::move(c));
-  }
+  for (const Edge& e : graph.edges())
+    edges.push_back(ToCostEdge(e, var[graph.IndexOf(e.from)], var[graph.IndexOf(e.to)], options));
   return {PoseGraphCost(n, std::move(edges)), std::move(var)};
+}
+
+CostEdge ToCostEdge(const Edge& e, int u, int v, const CostOptions& options) {
+  const bool weighted = options.weighting == Weighting::kCovariance;
+  CostEdge c{u, v, e.z, KnownFrame(e)};
+  c.bearing = weighted ? BearingResidual::kAngle : options.bearing;
+  if (weighted) c.whiten = Whitening(e, options);
+  return c;
 }
 
 GraphValues DeadReckoningValues(const MeasurementSet& set, const MeasurementGraph& graph) {

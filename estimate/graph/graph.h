@@ -106,6 +106,9 @@ Covariance WeightingCovariance(const Edge& e, const CostOptions& options);
 // The whitening of an edge is W = L·A⁻¹ with LᵀL = Σ⁻¹ and r ≈ −Aξ at the truth: A = diag(R̂, I)
 // for a pose (r_t = −R̂ρ, r_R = −φ), A = I for the other types (the bearing's tangent form).
 GraphCost BuildCost(const MeasurementGraph& graph, const CostOptions& options = {});
+// One edge of BuildCost's cost, its ends already mapped to variables u and v (kGroundedIndex for
+// a known frame): for costs grown an edge at a time (rpgo's incremental solver).
+CostEdge ToCostEdge(const Edge& e, int u, int v, const CostOptions& options = {});
 
 // Values T_0u of every node of a graph, aligned with graph.nodes(); the grounded node is Identity.
 struct GraphValues {

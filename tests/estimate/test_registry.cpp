@@ -49,7 +49,7 @@ TEST(Registry, TraitsOrderAndDefaults) {
 }
 
 TEST(Fields, EnumNamesRoundTrip) {
-  EXPECT_EQ(JoinChoices(kRpgoSolverNames), "levenberg_marquardt or gradient_descent");
+  EXPECT_EQ(JoinChoices(kRpgoSolverNames), "levenberg_marquardt, gradient_descent or incremental");
 }
 
 }  // namespace

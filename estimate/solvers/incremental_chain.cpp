@@ -1,0 +1,357 @@
+#include "estimate/solvers/incremental_chain.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "estimate/common/check.h"
+#include "estimate/common/error.h"
+#include "estimate/graph/linearization.h"
+
+namespace mrloc {
+
+void IncrementalOptions::Validate() const {
+  auto fail = [](const std::string& what) { throw UsageError("incremental: " + what); };
+  if (!(epsilon >= 0) || !std::isfinite(epsilon)) fail("epsilon must be >= 0");
+  if (!(relinearize_threshold > 0) || !std::isfinite(relinearize_threshold))
+    fail("relinearize_threshold must be > 0");
+  if (!(wildfire_threshold >= 0) || !std::isfinite(wildfire_threshold)) fail("wildfire_threshold must be >= 0");
+  if (max_iterations < 1) fail("max_iterations must be >= 1");
+}
+
+namespace {
+template <typename S>
+S Add(const S& a, const S& b) {
+  return {a.cost + b.cost, a.cost_rounding + b.cost_rounding, a.grad_sq + b.grad_sq};
+}
+}  // namespace
+
+void IncrementalChain::SumTree::Set(int i, const Sums& s) {
+  if (i >= capacity_) {  // grow to a power of two, keeping the leaves
+    int capacity = std::max(capacity_, 64);
+    while (capacity <= i) capacity *= 2;
+    std::vector<Sums> tree(2 * static_cast<std::size_t>(capacity));
+    for (int j = 0; j < capacity_; ++j) tree[capacity + j] = tree_[capacity_ + j];
+    tree_.swap(tree);
+    capacity_ = capacity;
+    for (int n = capacity_ - 1; n >= 1; --n) {
+      const Sums &a = tree_[2 * n], &b = tree_[2 * n + 1];
+      tree_[n] = Add(a, b);
+    }
+  }
+  int n = capacity_ + i;
+  tree_[n] = s;
+  for (n /= 2; n >= 1; n /= 2) {
+    const Sums &a = tree_[2 * n], &b = tree_[2 * n + 1];
+    tree_[n] = Add(a, b);
+  }
+}
+
+IncrementalChain::IncrementalChain(int block_nodes) : r_(block_nodes), d_(6 * block_nodes) {
+  MRLOC_CHECK(block_nodes > 0, "incremental: a block needs a node");
+}
+
+SE3 IncrementalChain::Value(int v) const {
+  MRLOC_CHECK(v >= 0 && v / r_ < steps(), "incremental: no variable " << v);
+  return X(v);
+}
+
+double IncrementalChain::GradientNorm() const { return std::sqrt(std::max(0.0, sums_.Total().grad_sq)); }
+
+void IncrementalChain::Linearize(int t) {
+  Block& b = blocks_[t];
+  b.U.setZero(d_, d_);
+  b.u.setZero(d_);
+  EdgeResidual res;
+  Mat66 H_uu, H_vv, H_vu;  // H_vu = ∂²c/∂v∂u
+  // res at (x_u, x_v), and H_uu, H_vv, H_vu: JᵀJ, or the exact Hessian with b.exact.
+  auto linearize = [&](const CostEdge& e, const SE3& x_u, const SE3& x_v) {
+    EvaluateEdge(e, x_u, x_v, true, &res);
+    res.r.tail(6 - res.dim).setZero();  // rows past dim are zero in the Jacobians too
+    if (b.exact) {
+      ExactEdgeHessian(e, x_u, x_v, &H_uu, &H_vv, &H_vu);
+    } else {
+      H_uu.noalias() = res.J_u.transpose() * res.J_u;
+      H_vv.noalias() = res.J_v.transpose() * res.J_v;
+      H_vu.noalias() = res.J_v.transpose() * res.J_u;
+    }
+  };
+  for (const CostEdge& e : b.own) {
+    const bool free_u = e.u != kGroundedIndex, free_v = e.v != kGroundedIndex;
+    linearize(e, free_u ? Theta(e.u) : e.fixed, free_v ? Theta(e.v) : e.fixed);
+    const int pu = free_u ? 6 * (e.u % r_) : 0, pv = free_v ? 6 * (e.v % r_) : 0;
+    if (free_u) {
+      b.U.block<6, 6>(pu, pu) += H_uu;
+      b.u.segment<6>(pu).noalias() += res.J_u.transpose() * res.r;
+    }
+    if (free_v) {
+      b.U.block<6, 6>(pv, pv) += H_vv;
+      b.u.segment<6>(pv).noalias() += res.J_v.transpose() * res.r;
+    }
+    if (free_u && free_v) {
+      b.U.block<6, 6>(pv, pu) += H_vu;
+      b.U.block<6, 6>(pu, pv) += H_vu.transpose();
+    }
+  }
+  for (CrossEdge& c : b.cross) {
+    linearize(c.edge, Theta(c.edge.u), Theta(c.edge.v));
+    const Mat66& J_prev = c.prev_is_u ? res.J_u : res.J_v;
+    const Mat66& J_cur = c.prev_is_u ? res.J_v : res.J_u;
+    c.H_prev = c.prev_is_u ? H_uu : H_vv;
+    c.H_cur = c.prev_is_u ? H_vv : H_uu;
+    c.H_cur_prev = c.prev_is_u ? H_vu : Mat66(H_vu.transpose());
+    c.g_prev.noalias() = J_prev.transpose() * res.r;
+    c.g_cur.noalias() = J_cur.transpose() * res.r;
+  }
+  if (b.exact) exact_blocks_.push_back(t);
+}
+
+void IncrementalChain::EliminateOrFallBack(int from) {
+  if (Eliminate(from)) return;
+  if (!exact_blocks_.empty()) {
+    std::sort(exact_blocks_.begin(), exact_blocks_.end());
+    exact_blocks_.erase(std::unique(exact_blocks_.begin(), exact_blocks_.end()), exact_blocks_.end());
+    const std::vector<int> exact = std::move(exact_blocks_);
+    exact_blocks_.clear();
+    for (int b : exact) {
+      blocks_[b].exact = false;
+      Linearize(b);
+    }
+    from = std::min(from, std::max(exact.front() - 1, 0));
+    if (Eliminate(from)) return;
+  }
+  throw InputError("incremental: the information of a step is not positive definite "
+                   "(a robot without odometry or measurements?)");
+}
+
+bool IncrementalChain::Eliminate(int from) {
+  const int n = steps();
+  Eigen::MatrixXd A, C, N, W;
+  Eigen::VectorXd a, nv, w;
+  for (int t = from; t < n; ++t) {
+    Block& b = blocks_[t];
+    A = b.Lambda + b.U;
+    b.a = b.eta + b.u;
+    const bool last = t + 1 == n;
+    if (!last) {
+      for (const CrossEdge& c : blocks_[t + 1].cross) {
+        A.block<6, 6>(6 * c.prev, 6 * c.prev) += c.H_prev;
+        b.a.segment<6>(6 * c.prev) += c.g_prev;
+      }
+    }
+    b.llt.compute(A);
+    if (b.llt.info() != Eigen::Success) return false;
+    ++stats_.eliminated;
+    if (last) {
+      newest_information_ = A;
+      continue;
+    }
+    // Λ_{t+1} = N − C A⁻¹ Cᵀ = N − WᵀW and η_{t+1} = n − Wᵀw, with W = L⁻¹Cᵀ, w = L⁻¹a.
+    C.setZero(d_, d_);
+    N.setZero(d_, d_);
+    nv.setZero(d_);
+    for (const CrossEdge& c : blocks_[t + 1].cross) {
+      C.block<6, 6>(6 * c.cur, 6 * c.prev) += c.H_cur_prev;
+      N.block<6, 6>(6 * c.cur, 6 * c.cur) += c.H_cur;
+      nv.segment<6>(6 * c.cur) += c.g_cur;
+    }
+    W = b.llt.matrixL().solve(C.transpose());
+    w = b.llt.matrixL().solve(b.a);
+    Block& next = blocks_[t + 1];
+    next.Lambda = N;
+    next.Lambda.noalias() -= W.transpose() * W;
+    next.eta = nv;
+    next.eta.noalias() -= W.transpose() * w;
+  }
+  return true;
+}
+
+void IncrementalChain::SetX(Block& b) const {
+  for (int i = 0; i < r_; ++i) b.x[i] = Retract(b.theta[i], b.delta.segment<6>(6 * i));
+}
+
+int IncrementalChain::BackSubstitute(int from, double wildfire, std::vector<Eigen::VectorXd>* previous) {
+  const int n = steps();
+  previous->clear();
+  Block& newest = blocks_[n - 1];
+  previous->push_back(newest.delta);
+  newest.delta = -newest.llt.solve(newest.a);
+  SetX(newest);
+  ++stats_.substituted;
+  int oldest = n - 1;
+  Eigen::VectorXd rhs;
+  for (int t = n - 2; t >= 0; --t) {
+    Block& b = blocks_[t];
+    const Eigen::VectorXd& next_delta = blocks_[t + 1].delta;
+    if (t < from && (next_delta - b.next_used).lpNorm<Eigen::Infinity>() <= wildfire) break;
+    rhs = b.a;  // a_t + C_tᵀ δ_{t+1}
+    for (const CrossEdge& c : blocks_[t + 1].cross)
+      rhs.segment<6>(6 * c.prev).noalias() += c.H_cur_prev.transpose() * next_delta.segment<6>(6 * c.cur);
+    previous->push_back(b.delta);
+    b.delta = -b.llt.solve(rhs);
+    b.next_used = next_delta;
+    SetX(b);
+    ++stats_.substituted;
+    oldest = t;
+  }
+  return oldest;
+}
+
+void IncrementalChain::UpdateSums(int t) {
+  const Block& b = blocks_[t];
+  Sums s;
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(d_);
+  EdgeResidual res;
+  const double eps = std::numeric_limits<double>::epsilon();
+  auto add = [&](const CostEdge& e, bool cost) {
+    const bool free_u = e.u != kGroundedIndex, free_v = e.v != kGroundedIndex;
+    const SE3& x_u = free_u ? X(e.u) : e.fixed;
+    const SE3& x_v = free_v ? X(e.v) : e.fixed;
+    EvaluateEdge(e, x_u, x_v, true, &res);
+    res.r.tail(6 - res.dim).setZero();
+    if (cost) {
+      const double c = 0.5 * res.r.squaredNorm();
+      s.cost += c;
+      s.cost_rounding += 16 * eps * (res.r.norm() * ResidualScale(e, x_u, x_v) + c);  // as NormalEquations::Build
+    }
+    if (free_u && e.u / r_ == t) g.segment<6>(6 * (e.u % r_)).noalias() += res.J_u.transpose() * res.r;
+    if (free_v && e.v / r_ == t) g.segment<6>(6 * (e.v % r_)).noalias() += res.J_v.transpose() * res.r;
+  };
+  for (const CostEdge& e : b.own) add(e, true);
+  for (const CrossEdge& c : b.cross) add(c.edge, true);
+  if (t + 1 < steps()) {
+    for (const CrossEdge& c : blocks_[t + 1].cross) add(c.edge, false);
+  }
+  s.grad_sq = g.squaredNorm();
+  sums_.Set(t, s);
+}
+
+SolveSummary IncrementalChain::AddStep(std::span<const SE3> warm, std::span<const CostEdge> edges,
+                                       const IncrementalOptions& o) {
+  MRLOC_CHECK(static_cast<int>(warm.size()) == r_, "incremental: " << warm.size() << " warm values for " << r_);
+  stats_ = {};
+  const int t = steps();
+  Block nb;
+  nb.theta.assign(warm.begin(), warm.end());
+  nb.x = nb.theta;
+  nb.delta.setZero(d_);
+  nb.next_used.setZero(d_);
+  nb.Lambda.setZero(d_, d_);
+  nb.eta.setZero(d_);
+  for (const CostEdge& e : edges) {
+    const int bu = e.u == kGroundedIndex ? t : e.u / r_;
+    const int bv = e.v == kGroundedIndex ? t : e.v / r_;
+    if (std::max(bu, bv) != t || std::min(bu, bv) < t - 1 || std::min(e.u, e.v) < kGroundedIndex)
+      throw InputError("incremental: an edge of step " + std::to_string(t) + " joins variables " +
+                       std::to_string(e.u) + " and " + std::to_string(e.v) +
+                       ": each edge must join a step with itself or with the step before it");
+    if (bu == bv) {
+      nb.own.push_back(e);
+    } else {
+      CrossEdge c;
+      c.edge = e;
+      c.prev_is_u = bu == t - 1;
+      c.prev = (c.prev_is_u ? e.u : e.v) % r_;
+      c.cur = (c.prev_is_u ? e.v : e.u) % r_;
+      nb.cross.push_back(std::move(c));
+    }
+  }
+  blocks_.push_back(std::move(nb));
+  Linearize(t);
+  // f at the warm start: block t's edges and block t − 1's gradient, which its new cross edges
+  // change.
+  UpdateSums(t);
+  if (t > 0) UpdateSums(t - 1);
+  SolveSummary s;
+  s.initial_cost = sums_.Total().cost;
+  s.termination = Termination::kMaxIterations;
+  int from = std::max(t - 1, 0);
+  first_changed_ = t;
+  EliminateOrFallBack(from);
+  bool exact = false;  // relinearize with exact Hessians (header comment)
+  int slow_rounds = 0;
+  double last_gradient = std::numeric_limits<double>::infinity();
+  std::vector<int> marked;
+  std::vector<Eigen::VectorXd> previous;
+  double f = s.initial_cost;
+  while (true) {
+    const int oldest = BackSubstitute(from, o.wildfire_threshold, &previous);
+    first_changed_ = std::min(first_changed_, oldest);
+    auto update = [&] {
+      for (int b = std::max(oldest - 1, 0); b <= t; ++b) UpdateSums(b);
+      return sums_.Total();
+    };
+    Sums total = update();
+    const auto uphill = [&](const Sums& at) {
+      return at.cost > f + at.cost_rounding + 64 * std::numeric_limits<double>::epsilon() * std::abs(f);
+    };
+    bool backtracked = false;
+    if (uphill(total)) {
+      // Backtrack along δ_old + α(δ − δ_old), α = ½, ¼, …: x stays θ ⊕ δ.
+      std::vector<Eigen::VectorXd> step(previous.size());
+      for (std::size_t j = 0; j < previous.size(); ++j) step[j] = blocks_[t - j].delta - previous[j];
+      double alpha = 1;
+      for (int h = 0; h < 40 && uphill(total); ++h) {
+        alpha *= 0.5;
+        for (std::size_t j = 0; j < previous.size(); ++j) {
+          Block& b = blocks_[t - j];
+          b.delta = previous[j] + alpha * step[j];
+          SetX(b);
+        }
+        total = update();
+      }
+      if (uphill(total)) {  // no decrease along the step: keep the previous estimate
+        for (std::size_t j = 0; j < previous.size(); ++j) {
+          Block& b = blocks_[t - j];
+          b.delta = previous[j];
+          SetX(b);
+        }
+        total = update();
+        s.termination = Termination::kNoProgress;
+        break;
+      }
+      backtracked = true;
+    }
+    f = total.cost;
+    const double gradient = std::sqrt(std::max(0.0, total.grad_sq));
+    // ε alone: where rounding keeps ‖grad f‖ above ε (covariance weighting's 1/σ² = 1e12 priors),
+    // the steps still fall below β, and stopping there leaves every θ within β of the estimate.
+    if (gradient <= o.epsilon) {
+      s.termination = Termination::kGradientTolerance;
+      break;
+    }
+    slow_rounds = gradient > 0.5 * last_gradient ? slow_rounds + 1 : 0;
+    last_gradient = gradient;
+    if (slow_rounds >= 2 && o.exact_hessian_fallback) exact = true;
+    marked.clear();
+    // After backtracking δ no longer solves the linear system: every moved block is relinearized.
+    for (int b = oldest; b <= t; ++b)
+      if (backtracked || blocks_[b].delta.lpNorm<Eigen::Infinity>() > o.relinearize_threshold) marked.push_back(b);
+    if (marked.empty()) {
+      s.termination = Termination::kStepTolerance;
+      break;
+    }
+    if (s.iterations >= o.max_iterations) break;
+    ++s.iterations;
+    for (int b : marked) {  // θ ← θ ⊕ δ, δ ← 0: the estimate is unchanged, the system is rebuilt
+      Block& blk = blocks_[b];
+      blk.theta = blk.x;
+      blk.delta.setZero();
+      ++stats_.relinearized;
+    }
+    for (int b : marked) {
+      blocks_[b].exact = exact;
+      Linearize(b);
+      if (b + 1 <= t && !std::binary_search(marked.begin(), marked.end(), b + 1)) Linearize(b + 1);
+    }
+    from = std::max(marked.front() - 1, 0);
+    EliminateOrFallBack(from);
+  }
+  const Sums total = sums_.Total();
+  s.final_cost = total.cost;
+  s.final_gradient_norm = std::sqrt(std::max(0.0, total.grad_sq));
+  return s;
+}
+
+}  // namespace mrloc

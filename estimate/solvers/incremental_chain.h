@@ -1,0 +1,163 @@
+// Incremental Gauss–Newton for a pose graph that grows one step at a time, as G(k) does
+// (Knuth & Barooah Sec. 2): rpgo's `solver: incremental` (docs/estimators.md).
+//
+// G(k)'s variables come in blocks, one per step t (the r robots' nodes (i, t)), and every edge
+// joins a block with itself (prior, inter-robot, landmark edges) or with the block before it
+// (inter-time edges). Eliminating the blocks oldest first therefore never fills in: the
+// Gauss–Newton system H δ = −g at a linearization point θ factors into a chain of conditionals
+// δ_t = −A_t⁻¹(a_t + C_tᵀ δ_{t+1}) and the newest block's marginal A_k δ_k = −a_k, where
+//   A_t = Λ_t + U_t + P_{t+1},  Λ_{t+1} = N_{t+1} − C_t A_t⁻¹ C_tᵀ,  η_{t+1} = n_{t+1} − C_t A_t⁻¹ a_t
+// (U: block t's own edges; P, C, N: the t-end, cross and (t+1)-end blocks of the edges into
+// t+1; Λ, η: what eliminating blocks < t left on δ_t). This is the Bayes tree of iSAM2
+// (Kaess et al., IJRR 2012) for a graph whose tree is a chain, with the same two savings:
+// - a new step re-eliminates only the newest block, and a block whose step from θ exceeds the
+//   relinearization threshold β is relinearized, which re-eliminates from it to the newest;
+// - back-substitution stops at the first block whose successor's step changed by less than the
+//   wildfire threshold since the block was last solved.
+// Its cost per step is set by how far back the new measurements move the estimate by more than
+// β, not by k. The exact gradient of G(k) at the estimate is kept per block and summed
+// (O(changed blocks) per step), so every step reports the same ‖grad f‖ a full re-solve would
+// stop on; it is a Gauss–Newton fixed point, the minimizer the full re-solve reaches, to within
+// β (tests/estimate/test_incremental_chain.cpp compares them step by step).
+// A Gauss–Newton step that raises f (large residuals, a far warm start) is backtracked along
+// the segment from the previous estimate, and the blocks it moved are relinearized: the cost
+// never increases within a step, so the iteration cannot cycle. When Gauss–Newton stalls (two
+// rounds in a row that fail to halve ‖grad f‖: large residuals, where JᵀJ misses Σ rᵢ∇²rᵢ), the
+// blocks relinearized for the rest of the step use each edge's exact Hessian (linearization.h),
+// as the full solver does (levenberg_marquardt.h), and go back to JᵀJ if that makes a block's
+// information indefinite. (Exact Hessians for the large-residual edges only, above 1e-3, took
+// more rounds on MR.CLAM and were slower.)
+#pragma once
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <span>
+#include <vector>
+
+#include "estimate/common/fields.h"
+#include "estimate/estimator.h"
+#include "estimate/graph/cost.h"
+
+namespace mrloc {
+
+struct IncrementalOptions {
+  double epsilon = 1e-9;        // stop relinearizing once ‖grad f‖ of the whole G(k) ≤ ε
+  // m and rad (∞-norm): relinearize a block whose Gauss–Newton step from its linearization
+  // point exceeds this; also the stop when ‖grad f‖ > ε (then Termination::kStepTolerance)
+  double relinearize_threshold = 1e-9;
+  // m and rad (∞-norm): back-substitution stops below a block whose successor's step changed
+  // by less than this since the block was last solved
+  double wildfire_threshold = 1e-10;
+  int max_iterations = 50;      // relinearization rounds per step
+  // Exact Hessians for large-residual edges when Gauss–Newton stalls (header comment); as in
+  // LevenbergMarquardtOptions, not a config key: weighted callers turn it off.
+  bool exact_hessian_fallback = true;
+
+  void Validate() const;
+  void VisitFields(FieldVisitor& v) {
+    v("epsilon", epsilon);
+    v("relinearize_threshold", relinearize_threshold);
+    v("wildfire_threshold", wildfire_threshold);
+    v("max_iterations", max_iterations);
+  }
+};
+
+// Work done by the last AddStep, for benchmarks and tests.
+struct IncrementalStats {
+  long eliminated = 0;    // block eliminations (each a Cholesky of a 6r-square matrix)
+  long substituted = 0;   // blocks back-substituted
+  long relinearized = 0;  // blocks relinearized
+};
+
+class IncrementalChain {
+ public:
+  // Blocks of `block_nodes` variables each: variable v is node v % block_nodes of block
+  // v / block_nodes.
+  explicit IncrementalChain(int block_nodes);
+
+  // Adds block t = steps(): `warm` holds its nodes' starting values, `edges` the edges new at
+  // step t, numbered as above; each joins block t with itself, with block t − 1 or with a fixed
+  // frame (an InputError otherwise). Then solves G(t) as described in the header comment.
+  // An InputError if a block's information is not positive definite (a node without edges).
+  SolveSummary AddStep(std::span<const SE3> warm, std::span<const CostEdge> edges,
+                       const IncrementalOptions& options);
+
+  int steps() const { return static_cast<int>(blocks_.size()); }
+  int block_nodes() const { return r_; }
+  // The estimate θ ⊕ δ of variable v.
+  SE3 Value(int v) const;
+  // The blocks whose estimates the last AddStep changed: [first_changed(), steps()).
+  int first_changed() const { return first_changed_; }
+  // The newest block's marginal information (6r-square, local coordinates [δ_t; δ_R] per node)
+  // at its linearization point: H⁻¹'s newest diagonal block is its inverse.
+  const Eigen::MatrixXd& NewestInformation() const { return newest_information_; }
+  // ‖grad f‖ of the whole graph at the estimate, from the per-block sums.
+  double GradientNorm() const;
+  const IncrementalStats& stats() const { return stats_; }
+
+ private:
+  // An edge between blocks t − 1 and t, linearized at θ: its Hessian blocks and gradient at the
+  // (t − 1)-end (prev) and the t-end (cur), in local coordinates.
+  struct CrossEdge {
+    CostEdge edge;
+    int prev = 0, cur = 0;  // local node of each end
+    bool prev_is_u = true;  // edge.u is the (t − 1)-end
+    Mat66 H_prev = Mat66::Zero(), H_cur = Mat66::Zero(), H_cur_prev = Mat66::Zero();
+    Vec6 g_prev = Vec6::Zero(), g_cur = Vec6::Zero();
+  };
+  struct Block {
+    std::vector<SE3> theta;          // linearization points
+    std::vector<SE3> x;              // the estimate θ ⊕ δ
+    Eigen::VectorXd delta;           // the Gauss–Newton step from θ
+    Eigen::VectorXd next_used;       // δ_{t+1} when δ_t was last solved
+    std::vector<CostEdge> own;       // edges within block t or to a fixed frame
+    std::vector<CrossEdge> cross;    // edges from block t − 1
+    Eigen::MatrixXd U;               // own edges' H at θ
+    Eigen::VectorXd u;               // own edges' g at θ
+    Eigen::MatrixXd Lambda;          // Λ_t
+    Eigen::VectorXd eta;             // η_t
+    Eigen::LLT<Eigen::MatrixXd> llt; // A_t
+    Eigen::VectorXd a;               // a_t
+    bool exact = false;              // own and cross edges linearized with their exact Hessians
+  };
+  // Per-block sums at the estimate, kept in a binary tree of partial sums so that updating one
+  // block and reading the total cost O(log k) and never drift: the cost of block t's own and
+  // cross edges with its rounding bound (cost.h), and ‖grad f‖² over its nodes.
+  struct Sums {
+    double cost = 0, cost_rounding = 0, grad_sq = 0;
+  };
+  class SumTree {
+   public:
+    void Set(int i, const Sums& s);
+    Sums Total() const { return tree_.size() > 1 ? tree_[1] : Sums{}; }
+
+   private:
+    int capacity_ = 0;
+    std::vector<Sums> tree_;  // node n holds the sum of 2n and 2n + 1; leaves from capacity_
+  };
+
+  const SE3& Theta(int v) const { return blocks_[v / r_].theta[v % r_]; }
+  const SE3& X(int v) const { return blocks_[v / r_].x[v % r_]; }
+  void Linearize(int t);          // U_t, u_t and block t's cross edges at θ (exact: see Block)
+  // Blocks from..newest; false if a block's A_t is not positive definite.
+  bool Eliminate(int from);
+  // Eliminate(from); on failure, exactly linearized blocks go back to JᵀJ and it is retried.
+  void EliminateOrFallBack(int from);
+  // Solves the newest block, then older ones: every block ≥ from, and below it while the
+  // successor's step moved by more than `wildfire`. Returns the oldest block solved; each
+  // solved block's previous δ goes to *previous, newest first.
+  int BackSubstitute(int from, double wildfire, std::vector<Eigen::VectorXd>* previous);
+  void SetX(Block& b) const;      // x = θ ⊕ δ
+  void UpdateSums(int t);         // block t's Sums at the estimate
+
+  int r_ = 0;
+  int d_ = 0;  // 6r
+  std::vector<Block> blocks_;
+  Eigen::MatrixXd newest_information_;
+  SumTree sums_;
+  std::vector<int> exact_blocks_;  // blocks linearized with exact Hessians
+  int first_changed_ = 0;
+  IncrementalStats stats_;
+};
+
+}  // namespace mrloc

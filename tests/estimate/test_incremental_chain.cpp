@@ -1,0 +1,176 @@
+// rpgo's `solver: incremental` (solvers/incremental_chain.h, issue 16): the same estimate as the
+// full Levenberg–Marquardt re-solve of G(k) at every step, on every type and committed set; the
+// gradient and cost it keeps per block equal those of the whole graph evaluated from scratch; the
+// newest block's covariance equals H⁻¹'s; noise-free sets recovered exactly; bad edges refused.
+#include <gtest/gtest.h>
+#include <random>
+
+#include "common/test_util.h"
+#include "datasets/io/measurement_io.h"
+#include "datasets/sim/simulator.h"
+#include "estimate/common/error.h"
+#include "estimate/estimators/rpgo.h"
+#include "estimate/graph/linearization.h"
+#include "estimate/graph/project.h"
+#include "estimate/solvers/incremental_chain.h"
+
+namespace mrloc {
+namespace {
+
+MeasurementSet Sim(int robots, int steps, std::uint64_t seed, bool noise = true) {
+  SimOptions o;
+  o.robots = robots;
+  o.steps = steps;
+  if (!noise) o.odom_rot_sigma = o.odom_trans_sigma = o.meas_rot_sigma = o.meas_trans_sigma = o.distance_sigma = 0;
+  return Simulate(o, seed);
+}
+
+double Worst(const SE3& a, const SE3& b) {
+  return std::max((a.translation() - b.translation()).norm(), SO3::Distance(a.rotation(), b.rotation()));
+}
+
+// Every step's estimate (the newest nodes of the minimizer of G(k)) equals the full LM re-solve's,
+// on every type (2 seeds), unit-weighted and weighted, and on the committed sets (the MR.CLAM
+// excerpt's real bearings and distances with its landmark sightings). Both stop at ε = 1e-10, so
+// they differ by about ε/λ_min(H); worst seen 2.9e-9. Weighted, the newest covariances agree too.
+TEST(RpgoIncremental, EqualsTheFullReSolveAtEveryStep) {
+  struct Case {
+    std::string name;
+    MeasurementSet set;
+    Weighting weighting = Weighting::kUnit;
+  };
+  std::vector<Case> cases;
+  for (std::uint64_t seed : {1u, 2u}) {
+    for (MeasurementType type : kAllMeasurementTypes) {
+      MeasurementSet set = Sim(4, 40, seed);
+      if (type != MeasurementType::kPose) set = ProjectMeasurementSet(set, type);
+      const std::string name = std::string(ToString(type)) + " seed " + std::to_string(seed);
+      cases.push_back({name, set, Weighting::kUnit});
+      cases.push_back({name + " weighted", set, Weighting::kCovariance});
+    }
+  }
+  for (const std::string rel : {"tiny", "golden/sets/pose", "golden/sets/bearing", "golden/sets/distance",
+                                "golden/sets/mrclam"})
+    cases.push_back({rel, ReadMeasurementSet(test::TestData(rel)), Weighting::kUnit});
+  for (const auto& [name, set, weighting] : cases) {
+    RpgoOptions full, inc;
+    full.epsilon = inc.epsilon = 1e-10;
+    full.weighting = inc.weighting = weighting;
+    // Weighted: priors of σ = 1e-3 rather than 1e-6, whose 1e12 weights put the rounding floor of
+    // ‖grad f‖ near 1e-3, where LM stops (levenberg_marquardt.h) while the chain goes on to β.
+    full.known_prior_sigma = inc.known_prior_sigma = 1e-3;
+    inc.solver = RpgoSolver::kIncremental;
+    Rpgo a(full), b(inc);
+    const RunResult ra = RunEstimator(a, set), rb = RunEstimator(b, set);
+    ASSERT_EQ(ra.estimates.size(), rb.estimates.size()) << name;
+    double worst = 0;
+    for (const auto& [id, T] : ra.estimates) worst = std::max(worst, Worst(T, rb.estimates.at(id)));
+    EXPECT_LT(worst, 1e-8) << name;
+    for (const StepOutput& s : rb.steps) {
+      ASSERT_EQ(s.solves.size(), 1u);
+      EXPECT_NE(s.solves[0].termination, Termination::kMaxIterations) << name;
+      EXPECT_NE(s.solves[0].termination, Termination::kNoProgress) << name;
+    }
+    if (weighting == Weighting::kCovariance) {
+      ASSERT_EQ(ra.covariances.size(), rb.covariances.size()) << name;
+      for (const auto& [id, P] : ra.covariances)
+        EXPECT_LT((P - rb.covariances.at(id)).norm(), 1e-6 * P.norm()) << name << " k " << id.k;
+    }
+  }
+}
+
+// The cost and ‖grad f‖ the chain keeps per block (a tree of partial sums updated only where the
+// estimate moved) equal those of the whole G(k) evaluated from scratch at rpgo's values, at every
+// step; the initial cost equals f at the warm start.
+TEST(RpgoIncremental, KeptCostAndGradientEqualAFreshEvaluation) {
+  const MeasurementSet set = ProjectMeasurementSet(Sim(3, 60, 5), MeasurementType::kBearing);
+  const auto steps = set.RowsByStep();
+  RpgoOptions o;
+  o.solver = RpgoSolver::kIncremental;
+  Rpgo rpgo(o);
+  rpgo.Reset({set.initial, set.initial_cov});
+  for (int k = 0; k < static_cast<int>(steps.size()); ++k) {
+    const SolveSummary s = rpgo.Step({k, steps[k]}).solves.at(0);
+    const GraphCost g = BuildCost(rpgo.graph());
+    const std::vector<SE3> x(rpgo.values().begin() + 1, rpgo.values().end());  // node u is variable u − 1
+    std::vector<Vec6> grad;
+    const double f = g.cost.CostAndGradient(x, &grad);
+    EXPECT_NEAR(s.final_cost, f, 1e-12 * (1 + f)) << "k " << k;
+    EXPECT_NEAR(s.final_gradient_norm, GradientNorm(grad), 1e-12) << "k " << k;
+    EXPECT_GE(s.initial_cost, s.final_cost - 1e-15) << "k " << k;
+  }
+}
+
+// Noise-free measurements from a far start (0.3 rad and 0.5 m off per node, against the
+// truth's dead reckoning): the chain recovers the truth, through backtracking where a
+// Gauss–Newton step goes uphill.
+TEST(IncrementalChain, RecoversANoiseFreeGraphFromAFarStart) {
+  for (MeasurementType type : {MeasurementType::kPose, MeasurementType::kBearing, MeasurementType::kDistance}) {
+    MeasurementSet set = Sim(3, 15, 9, /*noise=*/false);
+    if (type != MeasurementType::kPose) set = ProjectMeasurementSet(set, type);
+    const MeasurementGraph graph = BuildGraph(set, set.LastStep());
+    const GraphCost g = BuildCost(graph);
+    IncrementalChain chain(3);
+    std::mt19937 rng(3);
+    std::normal_distribution<double> n(0, 1);
+    const IncrementalOptions o;
+    // Edges by step: every edge's newest end decides its step (variable v: step v / 3).
+    std::vector<std::vector<CostEdge>> by_step(set.LastStep() + 1);
+    for (const CostEdge& e : g.cost.edges()) by_step[std::max(e.u, e.v) / 3].push_back(e);
+    for (int k = 0; k <= set.LastStep(); ++k) {
+      std::vector<SE3> warm;
+      for (int i = 0; i < 3; ++i) {
+        const SE3& T = set.truth->at({graph.nodes()[1 + 3 * k + i].robot, k});
+        warm.push_back(Retract(T, Vec6(0.5 * n(rng), 0.5 * n(rng), 0, 0, 0, 0.3 * n(rng))));
+      }
+      const SolveSummary s = chain.AddStep(warm, by_step[k], o);
+      EXPECT_EQ(s.termination, Termination::kGradientTolerance) << ToString(type) << " k " << k;
+    }
+    double worst = 0;
+    for (int v = 0; v < 3 * (set.LastStep() + 1); ++v)
+      worst = std::max(worst, Worst(chain.Value(v), set.truth->at(graph.nodes()[v + 1])));
+    EXPECT_LT(worst, 1e-7) << ToString(type);
+  }
+}
+
+// What the chain refuses: an edge two steps back, one that skips the newest step, and a robot
+// with no edge (its information is singular).
+TEST(IncrementalChain, RefusesEdgesItCannotChainAndSingularSteps) {
+  const std::vector<SE3> warm(2);
+  const IncrementalOptions o;
+  IncrementalChain chain(2);
+  const CostEdge prior0{kGroundedIndex, 0, PoseMeasurement{SE3()}};
+  const CostEdge prior1{kGroundedIndex, 1, PoseMeasurement{SE3()}};
+  chain.AddStep(warm, std::vector<CostEdge>{prior0, prior1}, o);
+  chain.AddStep(warm, std::vector<CostEdge>{{0, 2, PoseMeasurement{SE3()}}, {1, 3, PoseMeasurement{SE3()}}}, o);
+  EXPECT_THROW(chain.AddStep(warm, std::vector<CostEdge>{{0, 4, PoseMeasurement{SE3()}}}, o), InputError);
+  IncrementalChain lone(2);
+  EXPECT_THROW(lone.AddStep(warm, std::vector<CostEdge>{prior0}, o), InputError);
+  IncrementalOptions bad;
+  bad.relinearize_threshold = 0;
+  EXPECT_THROW(bad.Validate(), UsageError);
+}
+
+// The work per step does not grow with k. On the simulator's loops the robots drift apart and
+// meet again every 250 steps (50 s), and each meeting moves the poses since the last one, as a
+// loop closure does: the blocks eliminated per step rise and fall with that period. Over the
+// third period they average no more than 1.5× the first's, while a full re-solve factors all
+// 5(k + 1) nodes at every LM iteration (bench/BM_RpgoIncrementalStep times it to k = 4,000).
+TEST(RpgoIncremental, WorkPerStepDoesNotGrowWithK) {
+  const MeasurementSet set = Sim(5, 749, 1);
+  const auto steps = set.RowsByStep();
+  RpgoOptions o;
+  o.solver = RpgoSolver::kIncremental;
+  Rpgo rpgo(o);
+  rpgo.Reset({set.initial, set.initial_cov});
+  std::vector<long> per_period(3, 0);
+  for (int k = 0; k < static_cast<int>(steps.size()); ++k) {
+    rpgo.Step({k, steps[k]});
+    per_period[k / 250] += rpgo.chain().stats().eliminated;
+  }
+  EXPECT_LT(per_period[2], 1.5 * static_cast<double>(per_period[0]));
+  EXPECT_LT(per_period[2] / 250, 500);  // fewer than one factorization of G(500) (LM: 6–9 per step)
+}
+
+}  // namespace
+}  // namespace mrloc
