@@ -312,6 +312,7 @@ SolveSummary IncrementalChain::AddStep(std::span<const SE3> warm, std::span<cons
         break;
       }
       backtracked = true;
+      ++stats_.backtracks;
     }
     f = total.cost;
     const double gradient = std::sqrt(std::max(0.0, total.grad_sq));
@@ -334,6 +335,9 @@ SolveSummary IncrementalChain::AddStep(std::span<const SE3> warm, std::span<cons
     }
     if (s.iterations >= o.max_iterations) break;
     ++s.iterations;
+    if (exact) ++stats_.exact_rounds;
+    if (stats_.oldest_relinearized < 0 || marked.front() < stats_.oldest_relinearized)
+      stats_.oldest_relinearized = marked.front();
     for (int b : marked) {  // θ ← θ ⊕ δ, δ ← 0: the estimate is unchanged, the system is rebuilt
       Block& blk = blocks_[b];
       blk.theta = blk.x;

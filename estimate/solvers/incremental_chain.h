@@ -67,6 +67,9 @@ struct IncrementalStats {
   long eliminated = 0;    // block eliminations (each a Cholesky of a 6r-square matrix)
   long substituted = 0;   // blocks back-substituted
   long relinearized = 0;  // blocks relinearized
+  long backtracks = 0;    // Gauss–Newton steps that raised f and were backtracked
+  long exact_rounds = 0;  // rounds relinearized with exact Hessians
+  int oldest_relinearized = -1;  // the oldest block relinearized (-1: none)
 };
 
 class IncrementalChain {
