@@ -2,6 +2,7 @@
 // 10-robot × 10,000-step set the repository has never seen.
 #include <gtest/gtest.h>
 
+#include "common/sim_set.h"
 #include "common/test_util.h"
 #include "datasets/io/csv.h"
 #include "datasets/io/measurement_io.h"
@@ -97,10 +98,7 @@ TEST(Cli, LandmarksAreUsedOnlyWhenAsked) {
 
 TEST(Cli, DrpgoWritesChannelCountsAndConvergenceSummary) {
   test::TempDir tmp;
-  SimOptions o;
-  o.robots = 3;
-  o.steps = 20;
-  WriteMeasurementSet(tmp / "set", Simulate(o, 4));
+  test::WriteSimulatedSet(tmp / "set", 3, 20, 4);
   test::WriteText(tmp / "c.yaml", "drpgo:\n  epsilon: 1e-10\n");
   const auto r = RunMrloc("estimate " + Q(tmp / "set") + " --estimator drpgo --config " +
                           Q(tmp / "c.yaml") + " --out " + Q(tmp / "d.csv"));
@@ -119,6 +117,33 @@ TEST(Cli, DrpgoWritesChannelCountsAndConvergenceSummary) {
   EXPECT_GT(rows, 0);
   // The estimates are in the spec's format and cover every robot at every step.
   EXPECT_EQ(ReadPoseTable(tmp / "d.csv").size(), 3u * 21u);
+}
+
+// rpgo's solver: incremental through the binary: the estimates equal the default solver's to the
+// 1e-8 of tests/estimate/test_incremental_chain.cpp, the values in effect list its thresholds,
+// and a bad threshold is a usage error naming the key.
+TEST(Cli, RpgoIncrementalEqualsTheDefaultSolver) {
+  test::TempDir tmp;
+  test::WriteSimulatedSet(tmp / "set", 3, 30, 6);
+  test::WriteText(tmp / "lm.yaml", "rpgo:\n  epsilon: 1e-10\n");
+  test::WriteText(tmp / "inc.yaml", "rpgo:\n  epsilon: 1e-10\n  solver: incremental\n");
+  for (const char* c : {"lm", "inc"}) {
+    const auto r = RunMrloc("estimate " + Q(tmp / "set") + " --estimator rpgo --config " +
+                            Q(tmp / (std::string(c) + ".yaml")) + " --out " + Q(tmp / (std::string(c) + ".csv")));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  const PoseTable lm = ReadPoseTable(tmp / "lm.csv"), inc = ReadPoseTable(tmp / "inc.csv");
+  ASSERT_EQ(lm.size(), 3u * 31u);
+  ASSERT_EQ(inc.size(), lm.size());
+  for (const auto& [id, T] : lm) EXPECT_TRUE(inc.at(id).IsApprox(T, 1e-8)) << id.k << " " << id.robot;
+  const std::string summary = test::ReadText(tmp / "inc.summary.yaml");
+  EXPECT_NE(summary.find("    solver: incremental\n"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("    relinearize_threshold: 1e-09\n"), std::string::npos) << summary;
+  test::WriteText(tmp / "bad.yaml", "rpgo:\n  solver: incremental\n  relinearize_threshold: 0\n");
+  const auto bad = RunMrloc("estimate " + Q(tmp / "set") + " --estimator rpgo --config " + Q(tmp / "bad.yaml") +
+                            " --out " + Q(tmp / "bad.csv"));
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("relinearize_threshold"), std::string::npos) << bad.err;
 }
 
 TEST(Cli, SimulateIsReproduciblePerTrial) {

@@ -1,6 +1,7 @@
 // Config files: every key validated in one place, errors with FILE:LINE, values in effect.
 #include <gtest/gtest.h>
 
+#include "common/sim_set.h"
 #include "common/test_util.h"
 #include "datasets/io/measurement_io.h"
 #include "datasets/sim/simulator.h"
@@ -174,10 +175,7 @@ class Perturber final : public FieldVisitor {
 TEST(Config, EveryEstimatorFieldRoundTripsThroughSummaryYaml) {
   test::TempDir tmp;
   // A set with covariances on every row, so that any weighting can run.
-  SimOptions so;
-  so.robots = 3;
-  so.steps = 5;
-  WriteMeasurementSet(tmp / "set", Simulate(so, 1));
+  test::WriteSimulatedSet(tmp / "set", 3, 5, 1);
   for (const EstimatorEntry& e : Estimators()) {
     const std::string name(e.name);
     auto options = e.default_options();
