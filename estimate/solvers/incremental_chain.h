@@ -15,9 +15,9 @@
 // - back-substitution stops at the first block whose successor's step changed by less than the
 //   wildfire threshold since the block was last solved.
 // Its cost per step is set by how far back the new measurements move the estimate by more than
-// β, not by k. The exact gradient of G(k) at the estimate is kept per block and summed
-// (O(changed blocks) per step), so every step reports the same ‖grad f‖ a full re-solve would
-// stop on; it is a Gauss–Newton fixed point, the minimizer the full re-solve reaches, to within
+// β, not by k. The exact cost and gradient of G(k) at the estimate are kept per block, in a
+// tree of partial sums (O(log k) per changed block), so every step reports the same ‖grad f‖ a
+// full re-solve would stop on; it is a Gauss–Newton fixed point, the minimizer the full re-solve reaches, to within
 // β (tests/estimate/test_incremental_chain.cpp compares them step by step).
 // A Gauss–Newton step that raises f (large residuals, a far warm start) is backtracked along
 // the segment from the previous estimate, and the blocks it moved are relinearized: the cost
@@ -49,7 +49,7 @@ struct IncrementalOptions {
   // by less than this since the block was last solved
   double wildfire_threshold = 1e-10;
   int max_iterations = 50;      // relinearization rounds per step
-  // Exact Hessians for large-residual edges when Gauss–Newton stalls (header comment); as in
+  // Exact edge Hessians when Gauss–Newton stalls (header comment); as in
   // LevenbergMarquardtOptions, not a config key: weighted callers turn it off.
   bool exact_hessian_fallback = true;
 
