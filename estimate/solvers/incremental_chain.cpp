@@ -59,10 +59,8 @@ SE3 IncrementalChain::Value(int v) const {
 
 double IncrementalChain::GradientNorm() const { return std::sqrt(std::max(0.0, sums_.Total().grad_sq)); }
 
-void IncrementalChain::Linearize(int t) {
+void IncrementalChain::Linearize(int t, bool own) {
   Block& b = blocks_[t];
-  b.U.setZero(d_, d_);
-  b.u.setZero(d_);
   EdgeResidual res;
   Mat66 H_uu, H_vv, H_vu;  // H_vu = ∂²c/∂v∂u
   // res at (x_u, x_v), and H_uu, H_vv, H_vu: JᵀJ, or the exact Hessian with b.exact.
@@ -77,7 +75,11 @@ void IncrementalChain::Linearize(int t) {
       H_vu.noalias() = res.J_v.transpose() * res.J_u;
     }
   };
-  for (const CostEdge& e : b.own) {
+  if (own) {
+    b.U.setZero(d_, d_);
+    b.u.setZero(d_);
+  }
+  for (const CostEdge& e : own ? std::span<const CostEdge>(b.own) : std::span<const CostEdge>()) {
     const bool free_u = e.u != kGroundedIndex, free_v = e.v != kGroundedIndex;
     linearize(e, free_u ? Theta(e.u) : e.fixed, free_v ? Theta(e.v) : e.fixed);
     const int pu = free_u ? 6 * (e.u % r_) : 0, pv = free_v ? 6 * (e.v % r_) : 0;
@@ -347,7 +349,8 @@ SolveSummary IncrementalChain::AddStep(std::span<const SE3> warm, std::span<cons
     for (int b : marked) {
       blocks_[b].exact = exact;
       Linearize(b);
-      if (b + 1 <= t && !std::binary_search(marked.begin(), marked.end(), b + 1)) Linearize(b + 1);
+      // Block b + 1's own edges do not involve θ_b: only its cross edges are relinearized.
+      if (b + 1 <= t && !std::binary_search(marked.begin(), marked.end(), b + 1)) Linearize(b + 1, false);
     }
     from = std::max(marked.front() - 1, 0);
     EliminateOrFallBack(from);

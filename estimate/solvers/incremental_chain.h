@@ -141,7 +141,8 @@ class IncrementalChain {
 
   const SE3& Theta(int v) const { return blocks_[v / r_].theta[v % r_]; }
   const SE3& X(int v) const { return blocks_[v / r_].x[v % r_]; }
-  void Linearize(int t);          // U_t, u_t and block t's cross edges at θ (exact: see Block)
+  // Block t's cross edges at θ and, with `own`, U_t and u_t (exact: see Block).
+  void Linearize(int t, bool own = true);
   // Blocks from..newest; false if a block's A_t is not positive definite.
   bool Eliminate(int from);
   // Eliminate(from); on failure, exactly linearized blocks go back to JᵀJ and it is retried.
