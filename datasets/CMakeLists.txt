@@ -4,7 +4,9 @@ add_library(mrloc_datasets
   io/csv.cpp
   io/image_list.cpp
   io/measurement_io.cpp
+  io/outlier_io.cpp
   io/truth.cpp
+  sim/outliers.cpp
   sim/simulator.cpp
   sim/vmf.cpp
   render/renderer.cpp

@@ -4,6 +4,7 @@
 # picked up by the glob, so adding an estimator needs no edit here.
 file(GLOB MRLOC_ESTIMATOR_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/estimators/*.cpp)
 add_library(mrloc_estimate
+  common/chi_square.cpp
   common/fields.cpp
   distributed/dcg.cpp
   distributed/gauss_jordan.cpp
@@ -27,6 +28,7 @@ add_library(mrloc_estimate
   solvers/gradient_descent.cpp
   solvers/incremental_chain.cpp
   solvers/levenberg_marquardt.cpp
+  solvers/robust.cpp
 )
 add_library(mrloc::estimate ALIAS mrloc_estimate)
 target_include_directories(mrloc_estimate PUBLIC ${PROJECT_SOURCE_DIR})

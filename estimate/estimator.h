@@ -87,6 +87,18 @@ std::map<int, const SE3*> OdometryOf(const StepInput& in, const RobotMap& robots
   return odometry;
 }
 
+// A row an estimator rejected as an outlier at the step it arrived (docs/estimators.md, "Outlier
+// rejection"), for the accounting: per-type counts in OUT.summary.yaml and OUT.rejected.csv.
+struct RejectedRow {
+  bool landmark = false;  // a row of inter_landmark.csv; else of inter_robot.csv
+  long line = 0;          // its line there (source_line; 0 if not read from a file)
+  int k = 0;
+  int observer = 0;
+  int target = 0;         // the robot, or the landmark
+  MeasurementType type = MeasurementType::kPose;
+  friend auto operator<=>(const RejectedRow&, const RejectedRow&) = default;
+};
+
 struct StepOutput {
   std::map<int, SE3> T_0i;            // robot → estimate of T_0i(k) as known at k
   std::map<int, Mat6> cov;            // robot → its covariance (ξ in T_0i·Exp(ξ)), if the estimator gives one
@@ -94,6 +106,7 @@ struct StepOutput {
   std::map<int, CommStats> sent;      // robot → what it sent this step (distributed only)
   std::map<int, long> operations;     // robot → arithmetic operations this step, where counted (dmap)
   long landmarks_gated = 0;           // landmark sightings left out by an outlier gate
+  std::vector<RejectedRow> rejected;  // rows of this step rejected (gates, robust losses), sorted, once each
 };
 
 // What the pipeline may rely on about an estimator (estimate/registry.h); process, batch,

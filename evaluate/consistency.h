@@ -10,13 +10,10 @@
 #include <string>
 #include <vector>
 
+#include "estimate/common/chi_square.h"  // ChiSquareQuantile
 #include "estimate/graph/measurement_set.h"
 
 namespace mrloc {
-
-// The p-quantile (0 < p < 1) of χ² with `dof` > 0 degrees of freedom: the inverse of the
-// regularized lower incomplete gamma P(dof/2, x/2), by bisection to 1e-12 relative.
-double ChiSquareQuantile(double p, double dof);
 
 struct NeesValue {
   double pose = 0;

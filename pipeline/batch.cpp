@@ -21,6 +21,7 @@
 #include "estimate/registry.h"
 #include "pipeline/config.h"
 #include "pipeline/counts.h"
+#include "pipeline/rejection.h"
 #include "pipeline/process.h"
 #include "pipeline/progress.h"
 #include "pipeline/worker_pool.h"
@@ -45,6 +46,13 @@ fs::path RunPath(const BatchRequest& r, const Run& run) {
 fs::path CountsPath(const BatchRequest& r, const Run& run) {
   fs::path p = RunPath(r, run);
   p.replace_extension(".counts.csv");
+  return p;
+}
+
+// Beside a run's estimates when it rejected rows or the set has planted outliers (rejection.h).
+fs::path RejectedPath(const BatchRequest& r, const Run& run) {
+  fs::path p = RunPath(r, run);
+  p.replace_extension(".rejected.csv");
   return p;
 }
 
@@ -127,6 +135,7 @@ std::string AggregateBatch(const BatchRequest& request) {
   std::map<std::pair<std::string, int>, std::vector<RobotErrorSummary>> per_robot;
   std::string nees_csv;  // groups whose estimates carry covariances
   std::vector<CountsSummary> counts;  // distributed groups
+  std::vector<RejectionGroup> rejection;  // groups with a rejected.csv
   for (const auto& v : request.variants) {
     for (const auto& e : request.estimators) {
       if (!RunsOnVariant(e, v)) continue;
@@ -142,7 +151,9 @@ std::string AggregateBatch(const BatchRequest& request) {
         CovarianceTable cov;
         std::vector<PoseError> errors;
         std::optional<std::vector<RobotCounts>> counts;
+        std::optional<RejectionTotals> rejection;
       };
+      RejectionGroup rejected{v, e, {}};
       for (std::size_t first = 0; first < request.trials.size(); first += kChunk) {
         const std::size_t n = std::min(kChunk, request.trials.size() - first);
         std::vector<Loaded> chunk(n);
@@ -154,6 +165,8 @@ std::string AggregateBatch(const BatchRequest& request) {
           Loaded& l = chunk[i];
           const fs::path c = CountsPath(request, {t, v, e});
           if (fs::exists(c, ec)) l.counts = ReadCountsCsv(c);
+          const fs::path rj = RejectedPath(request, {t, v, e});
+          if (fs::exists(rj, ec)) AddRejectionFile(rj, &l.rejection.emplace());
           l.truth = ReadPoseTable(request.trials[t] / "truth.csv");
           l.est = ReadPoseTable(p, &l.cov);
           l.errors = ComputeErrors(l.truth, l.est);
@@ -163,6 +176,14 @@ std::string AggregateBatch(const BatchRequest& request) {
           const Loaded& l = chunk[i];
           if (!l.done) continue;
           if (l.counts) counted.push_back(*l.counts);
+          if (l.rejection) {
+            RejectionTotals& t = rejected.totals;
+            t.has_truth = (t.trials == 0 || t.has_truth) && l.rejection->has_truth;
+            t.rejected += l.rejection->rejected;
+            t.outliers += l.rejection->outliers;
+            t.true_rejections += l.rejection->true_rejections;
+            ++t.trials;
+          }
           stats.AddTrial(first + i, l.errors);
           nees.AddTrial(l.truth, l.est, l.cov);
           for (const auto& [robot, s] : PerRobotErrors(l.errors)) per_robot[{v + "/" + e, robot}].push_back(s);
@@ -170,6 +191,7 @@ std::string AggregateBatch(const BatchRequest& request) {
       }
       groups.push_back({v, e, stats.Rows(), stats.TeamRows()});
       if (!counted.empty()) counts.push_back(SummarizeCounts(v, e, counted, request.bootstrap, request.seed));
+      if (rejected.totals.trials > 0) rejection.push_back(rejected);
       if (!nees.empty()) {
         const std::string csv = NeesCsv(nees.AllRows(), "variant,estimator,", v + "," + e + ",");
         nees_csv += nees_csv.empty() ? csv : csv.substr(csv.find('\n') + 1);
@@ -183,6 +205,10 @@ std::string AggregateBatch(const BatchRequest& request) {
   if (!counts.empty()) {
     WriteFileAtomic(request.out / "counts.csv", CountsSummaryCsv(counts));
     md += "\n" + CountsSummaryMarkdown(counts);
+  }
+  if (!rejection.empty()) {
+    WriteFileAtomic(request.out / "rejection.csv", RejectionSummaryCsv(rejection));
+    md += "\nRows rejected as outliers, totals over the trials (rejection.csv):\n\n" + RejectionSummaryMarkdown(rejection);
   }
   WriteFileAtomic(request.out / "summary.csv", SummaryCsv(groups));
   WriteFileAtomic(request.out / "team.csv", TeamCsv(groups));
@@ -310,9 +336,10 @@ BatchReport RunBatch(const BatchRequest& original, const CommandIo& io) {
     const MeasurementSet set = Variant(request.trials[run.trial], run.variant);
     ConfiguredEstimator est = MakeEstimator(run.estimator, request.config);
     const RunResult result = RunEstimator(*est.estimator, set);
-    // The counts first: the estimates file marks the run done.
+    // The counts and rejections first: the estimates file marks the run done.
     const std::vector<RobotCounts> counts = CountRun(result);
     if (!counts.empty()) WriteFileAtomic(CountsPath(request, run), CountsCsv(counts));
+    if (HasRejectionRecord(result, set)) WriteFileAtomic(RejectedPath(request, run), RejectionCsv(result, set));
     WritePoseTable(RunPath(request, run), result.estimates, result.covariances);
   }, callbacks);
   progress.Finish();

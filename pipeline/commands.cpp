@@ -12,6 +12,7 @@
 
 #include "datasets/io/csv.h"
 #include "datasets/io/measurement_io.h"
+#include "datasets/io/outlier_io.h"
 #include "datasets/sim/simulator.h"
 #include "estimate/common/error.h"
 #include "estimate/graph/project.h"
@@ -25,6 +26,7 @@
 #include "datasets/sim/recorded_run.h"
 #include "datasets/sim/seed.h"
 #include "pipeline/progress.h"
+#include "pipeline/rejection.h"
 
 namespace mrloc {
 
@@ -93,6 +95,7 @@ EstimateReport RunEstimate(const EstimateRequest& request, const CommandIo& io) 
   progress->Finish();
 
   WritePoseTable(request.out, result.estimates, result.covariances);
+  if (HasRejectionRecord(result, set)) WriteFileAtomic(BesidePath(request.out, "rejected.csv"), RejectionCsv(result, set));
   if (result.smoothed) WritePoseTable(BesidePath(request.out, "smoothed.csv"), *result.smoothed);
 
   // Solve and channel totals; per-step channel counts go to .comm.csv.
@@ -158,6 +161,8 @@ EstimateReport RunEstimate(const EstimateRequest& request, const CommandIo& io) 
     << "landmarks: " << (request.landmarks ? "true" : "false") << "\n"
     << "landmark_rows: " << set.landmark_rows.size() << "\n"
     << "landmark_rows_gated: " << gated << "\n"
+    << "rows_rejected:  # as outliers, when they arrived, by file and type (OUT.rejected.csv)\n"
+    << RejectedCountsYaml(result, "  ")
     << "wall_time_s: " << FormatDouble(report.seconds) << "\n"
     << "solves: " << solves << "\n"
     << "iterations: " << iterations << "\n"
@@ -203,6 +208,14 @@ ProjectReport RunProject(const ProjectRequest& request) {
     if (fs::exists(src, ec)) WriteFileAtomic(request.out / name, ReadFileToString(src));
   }
   WriteFileAtomic(request.out / "inter_robot.csv", FormatInterRobot(projected.inter_robot));
+  if (projected.outliers) {  // on the lines the rows now have
+    std::map<long, long> line_of;
+    for (std::size_t n = 0; n < projected.inter_robot.size(); ++n)
+      line_of[projected.inter_robot[n].source_line] = static_cast<long>(n) + 2;
+    std::vector<OutlierRow> outliers = *projected.outliers;
+    for (OutlierRow& o : outliers) o.line = line_of.at(o.line);
+    WriteFileAtomic(request.out / "outliers.csv", FormatOutliers(outliers));
+  }
   return report;
 }
 

@@ -24,11 +24,11 @@ mrloc_test(test_estimate LIBS mrloc::estimate mrloc::datasets mrloc::evaluate
            estimate/test_noise.cpp estimate/test_weighting.cpp estimate/test_epgo.cpp
            estimate/test_iekf.cpp estimate/test_mrpt.cpp estimate/test_dcg.cpp
            estimate/test_gauss_jordan.cpp estimate/test_dmap.cpp estimate/test_ekf.cpp
-           estimate/test_incremental_chain.cpp)
+           estimate/test_incremental_chain.cpp estimate/test_robust.cpp)
 mrloc_test(test_datasets LIBS mrloc::datasets opencv_imgproc opencv_calib3d
            SOURCES datasets/test_measurement_io.cpp datasets/test_sim.cpp datasets/test_vmf.cpp
            datasets/test_renderer.cpp datasets/test_odometry.cpp datasets/test_mrclam.cpp
-           datasets/test_fusion.cpp datasets/test_covariance_io.cpp)
+           datasets/test_fusion.cpp datasets/test_covariance_io.cpp datasets/test_outliers.cpp)
 mrloc_test(test_evaluate LIBS mrloc::evaluate mrloc::datasets opencv_imgcodecs
            SOURCES evaluate/test_errors.cpp evaluate/test_bootstrap.cpp evaluate/test_plot.cpp
            evaluate/test_tables.cpp evaluate/test_consistency.cpp evaluate/test_crlb.cpp)

@@ -10,6 +10,7 @@
 
 #include "datasets/io/covariance_io.h"
 #include "datasets/io/csv.h"
+#include "datasets/io/outlier_io.h"
 #include "estimate/common/error.h"
 
 namespace mrloc {
@@ -306,6 +307,7 @@ MeasurementSet ReadMeasurementSet(const fs::path& dir) {
   if (has_sightings) set.landmark_rows = ReadInterLandmark(dir / "inter_landmark.csv", set.initial, set.landmarks, K);
   if (fs::exists(dir / "truth.csv", ec)) set.truth = ReadPoses(dir / "truth.csv", &set.initial);
   if (fs::exists(dir / "meta.yaml", ec)) set.meta_yaml = ReadFileToString(dir / "meta.yaml");
+  if (fs::exists(dir / "outliers.csv", ec)) set.outliers = ReadOutliers(dir / "outliers.csv", set.inter_robot);
   return set;
 }
 
@@ -426,6 +428,7 @@ void WriteMeasurementSet(const fs::path& dir, const MeasurementSet& set) {
   }
   if (set.truth) WritePoseTable(dir / "truth.csv", *set.truth);
   if (set.meta_yaml) WriteFileAtomic(dir / "meta.yaml", *set.meta_yaml);
+  if (set.outliers) WriteFileAtomic(dir / "outliers.csv", FormatOutliers(*set.outliers));
 }
 
 }  // namespace mrloc

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "datasets/io/csv.h"
+#include "datasets/sim/outliers.h"
 #include "datasets/sim/seed.h"
 #include "datasets/sim/vmf.h"
 #include "estimate/common/error.h"
@@ -124,6 +125,8 @@ void SimOptions::Validate() const {
   if (measurement_every < 1) fail("measurement_every must be >= 1");
   if (!(odom_kappa > 0) || !(meas_kappa > 0)) fail("odom_kappa and meas_kappa must be > 0");
   if (with_distance && type != MeasurementType::kBearing) fail("with_distance needs type: bearing");
+  if (!(outlier_fraction >= 0 && outlier_fraction <= 0.9)) fail("outlier_fraction must be in [0, 0.9]");
+  if (outlier_kind == OutlierKind::kWrongRobot && robots < 3) fail("outlier_kind: wrong_robot needs robots >= 3");
   for (double s : {odom_rot_sigma, odom_trans_sigma, meas_rot_sigma, meas_trans_sigma, distance_sigma,
                    initial_rot_sigma, initial_trans_sigma, odom_speed_fraction, odom_yaw_rate_sigma,
                    distance_fraction}) {
@@ -291,7 +294,14 @@ MeasurementSet Simulate(const SimOptions& o, std::uint64_t seed) {
       }
     }
   }
-  AttachCovariances(o, truth, &set);
+  for (std::size_t n = 0; n < set.inter_robot.size(); ++n) {
+    set.inter_robot[n].source_line = static_cast<long>(n) + 2;  // the line the writer puts it on
+  }
+  AttachCovariances(o, truth, &set);  // an outlier claims its row's covariance, as a real one does
+  if (o.outlier_fraction > 0) {  // outliers.csv only then: sets without outliers stay as they were
+    set.outliers = InjectOutliers({o.outlier_fraction, o.outlier_kind, o.range}, o.robots,
+                                  SplitMix64(seed ^ 0x6f75746cULL), &set);
+  }
   set.truth = std::move(truth);
   const auto f = [](double v) { return FormatDouble(v); };
   std::ostringstream meta;
@@ -321,6 +331,10 @@ MeasurementSet Simulate(const SimOptions& o, std::uint64_t seed) {
          << "  distance_fraction: " << f(o.distance_fraction) << "\n";
   }
   if (o.with_distance) meta << "with_distance: true\n";
+  if (o.outlier_fraction > 0) {
+    meta << "outlier_fraction: " << f(o.outlier_fraction) << "\n"
+         << "outlier_kind: " << NameOf(o.outlier_kind) << "  # outliers.csv lists them\n";
+  }
   meta << "range: " << f(o.range) << "\n"
        << "drop_fraction: " << f(o.drop_fraction) << "\n"
        << "neighbour_seed: " << o.neighbour_seed << "\n"

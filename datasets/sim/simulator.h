@@ -23,6 +23,9 @@
 // distance (odom_speed_fraction, odom_yaw_rate_sigma, distance_fraction), and a bearing row can
 // come with a distance row (with_distance). Each row's covariance is the one it was drawn with.
 //
+// Outliers (outliers.h): `outlier_fraction` of the inter-robot rows become gross errors, listed
+// in outliers.csv, which only scoring reads.
+//
 // Randomness comes from three streams: the noise of each trial (its seed), the drop pattern and
 // the random paths. The last two can be held fixed across trials (`neighbour_seed`,
 // `path_seed`), as the paper does, so that only the noise varies from run to run. The streams
@@ -88,6 +91,10 @@ struct SimOptions {
   bool with_distance = false;       // type bearing: each bearing row also gets a distance row of the pair
   double initial_rot_sigma = 0;     // rad per axis, noise of initial.csv about the truth
   double initial_trans_sigma = 0;   // m per axis, noise of initial.csv about the truth
+  // Gross errors (outliers.h): this fraction of the inter-robot rows, [0, 0.9], listed in
+  // outliers.csv (written when > 0); the inliers do not depend on it
+  double outlier_fraction = 0;
+  OutlierKind outlier_kind = OutlierKind::kMixed;  // wrong_robot | flip | uniform | mixed (outliers.h)
 
   // Throws UsageError naming the first bad field.
   void Validate() const;
@@ -124,6 +131,8 @@ struct SimOptions {
     v("with_distance", with_distance);
     v("initial_rot_sigma", initial_rot_sigma);
     v("initial_trans_sigma", initial_trans_sigma);
+    v("outlier_fraction", outlier_fraction);
+    v("outlier_kind", outlier_kind);
   }
 };
 

@@ -94,9 +94,10 @@ std::vector<int> DrpgoAgent::Neighbours() const {
 }
 
 std::optional<SolveSummary> DrpgoAgent::Solve() {
-  const LocalGraph g{robot_, T_0i_, neighbour_prior_, local_edges_, landmarks_, cov_.P, neighbour_cov_};
+  const LocalGraph g{robot_, T_0i_, neighbour_prior_, local_edges_, landmarks_, cov_.P, neighbour_cov_, k_};
+  rejected_.clear();
   if (!HasMeasurements(g)) return std::nullopt;
-  return SolveLocalGraph(g, options_, &T_0i_, euclidean_ ? &*euclidean_ : nullptr);
+  return SolveLocalGraph(g, options_, &T_0i_, euclidean_ ? &*euclidean_ : nullptr, &rejected_);
 }
 
 Drpgo::Drpgo(DrpgoOptions options) : options_(options) { options_.Validate(); }
@@ -134,10 +135,16 @@ StepOutput Drpgo::Step(const StepInput& in) {
   for (auto& [robot, agent] : agents_) agent.ReceiveReplies(&channel_);
   MRLOC_CHECK(channel_.Empty(), "undelivered messages");
   // 3–4. Local solves (synchronous: every prior was formed before any solve).
+  std::map<RejectedRow, int> rejected_by;
   for (auto& [robot, agent] : agents_) {
     if (auto s = agent.Solve()) out.solves.push_back(*s);
     out.T_0i[robot] = agent.estimate();
+    for (const RejectedRow& r : agent.rejected()) ++rejected_by[r];
   }
+  // An inter-robot row is in the local graphs of both its robots: it counts as rejected only when
+  // both left it out, since otherwise it still moves an estimate. A landmark row is its observer's.
+  for (const auto& [row, count] : rejected_by)
+    if (row.landmark || count == 2) out.rejected.push_back(row);
   out.sent = channel_.TakeStats();
   return out;
 }

@@ -76,6 +76,8 @@ class DrpgoAgent {
   // Step 3–4: solves G_i(k); keeps own pose. nullopt if i has no neighbours and
   // sees no landmark.
   std::optional<SolveSummary> Solve();
+  // The rows of step k that the last Solve() rejected (robust loss only).
+  const std::vector<RejectedRow>& rejected() const { return rejected_; }
 
   // The neighbours N_i(k) known after step 2.
   std::vector<int> Neighbours() const;
@@ -94,6 +96,7 @@ class DrpgoAgent {
   std::vector<LandmarkRow> landmarks_;       // i's landmark sightings at k
   std::vector<int> sent_to_;
   std::optional<EpgoSolverOptions> euclidean_;
+  std::vector<RejectedRow> rejected_;
 };
 
 class Drpgo final : public RegisteredEstimator<Drpgo> {

@@ -1,5 +1,7 @@
 #include "estimate/estimators/local_graph.h"
 
+#include <algorithm>
+
 #include "estimate/common/check.h"
 #include "estimate/common/error.h"
 #include "estimate/graph/gate.h"
@@ -11,6 +13,7 @@ void LocalGraphOptions::Validate(const char* who) const {
   descent.Validate();
   ValidateLandmarkGate(landmark_gate, who);
   if (!(known_prior_sigma > 0)) throw UsageError(std::string(who) + ": known_prior_sigma must be > 0");
+  robust.Validate(who);
 }
 
 Mat6 PriorCovariance::Initial(const Priors& priors, int robot, const LocalGraphOptions& o) {
@@ -46,7 +49,7 @@ bool HasMeasurements(const LocalGraph& g) {
 }
 
 SolveSummary SolveLocalGraph(const LocalGraph& g, const LocalGraphOptions& options, SE3* T_0i,
-                             const EpgoSolverOptions* euclidean) {
+                             const EpgoSolverOptions* euclidean, std::vector<RejectedRow>* rejected) {
   // Nodes: the grounded node, robot i, then the neighbours in id order (one step: k = 0 for all).
   MeasurementGraph graph;
   graph.AddNode(kGroundedNode);
@@ -68,13 +71,16 @@ SolveSummary SolveLocalGraph(const LocalGraph& g, const LocalGraphOptions& optio
   }
   for (const InterRobotRow& r : g.edges) {
     MRLOC_CHECK(graph.HasNode({r.observer, 0}) && graph.HasNode({r.target, 0}), "edge outside the local graph");
-    graph.AddEdge({{r.observer, 0}, {r.target, 0}, r.z, EdgeKind::kInterRobot, 0, Vec3::Zero(), r.cov});
+    graph.AddEdge({{r.observer, 0}, {r.target, 0}, r.z, EdgeKind::kInterRobot, 0, Vec3::Zero(), r.cov,
+                   r.source_line});
   }
   for (const LandmarkRow& r : g.landmarks) {
     MRLOC_CHECK(r.observer == g.robot, "robot " << g.robot << " given robot " << r.observer << "'s sighting");
-    graph.AddEdge({{g.robot, 0}, kGroundedNode, r.z, EdgeKind::kLandmark, r.landmark, r.p_0l, r.cov});
+    graph.AddEdge({{g.robot, 0}, kGroundedNode, r.z, EdgeKind::kLandmark, r.landmark, r.p_0l, r.cov,
+                   r.source_line});
   }
   if (euclidean) {  // D-EPGO: the same graph, EPGO's cost and solver (Sec. 6.3)
+    MRLOC_CHECK(!options.robust.Active(), "a robust loss with EPGO's local solver (depgo has no robust options)");
     EpgoGraphCost ec = BuildEpgoCost(graph, {options.weighting, options.known_prior_sigma});
     std::vector<QuatPose> xq;
     for (const SE3& T : x) xq.push_back(QuatPose::FromSE3(T));
@@ -88,7 +94,19 @@ SolveSummary SolveLocalGraph(const LocalGraph& g, const LocalGraphOptions& optio
   LevenbergMarquardtOptions lmo;
   lmo.epsilon = options.descent.epsilon;
   lmo.exact_hessian_fallback = options.weighting == Weighting::kUnit;  // levenberg_marquardt.h
-  SolveSummary s = lm ? MinimizeLevenbergMarquardt(cost.cost, &x, lmo) : MinimizeGradientDescent(cost.cost, &x, options.descent);
+  auto solve = [&](const PoseGraphCost& c, std::vector<SE3>* xx) {
+    return lm ? MinimizeLevenbergMarquardt(c, xx, lmo) : MinimizeGradientDescent(c, xx, options.descent);
+  };
+  SolveSummary s;
+  if (options.robust.Active()) {
+    const RobustResult r = MinimizeRobust(cost.cost, RobustMask(graph.edges(), options.robust), &x, options.robust, solve);
+    s = r.summary;
+    for (std::size_t e = 0; e < graph.edges().size(); ++e)
+      if (r.rejected[e] && rejected && graph.edges()[e].kind != EdgeKind::kInterTime) rejected->push_back(RejectedRowOf(graph.edges()[e], g.k));
+    if (rejected) std::sort(rejected->begin(), rejected->end());
+  } else {
+    s = solve(cost.cost, &x);
+  }
   s.robot = g.robot;
   *T_0i = x[0];
   return s;

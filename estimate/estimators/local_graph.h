@@ -13,6 +13,7 @@
 #include "estimate/solvers/epgo_levenberg_marquardt.h"
 #include "estimate/solvers/gradient_descent.h"
 #include "estimate/solvers/levenberg_marquardt.h"
+#include "estimate/solvers/robust.h"
 
 namespace mrloc {
 
@@ -38,11 +39,14 @@ struct LocalGraphOptions {
   Weighting weighting = Weighting::kUnit;
   // paper: eq. (4); angle: the tangent-plane angle (unit weighting only, as for rpgo)
   BearingResidual bearing_residual = BearingResidual::kPaper;
-  // m and rad per axis: covariance weighting's initial-pose covariance where initial.csv has none
-  double known_prior_sigma = CostOptions{}.known_prior_sigma;
   // levenberg_marquardt (auto): the same minimizer as Algorithm 1 at the same ε, 5–35× faster
   // (docs/estimators.md); gradient_descent: Algorithm 1 itself, as printed in the paper
   LocalSolver local_solver = LocalSolver::kLevenbergMarquardt;
+  // m and rad per axis: covariance weighting's initial-pose covariance where initial.csv has none
+  double known_prior_sigma = CostOptions{}.known_prior_sigma;
+  // outlier rejection inside each solve of G_i(k): a robust loss on its inter-robot and landmark
+  // edges, the priors known inliers (solvers/robust.h); none by default, the paper's cost
+  RobustOptions robust;
 
   // Throws UsageError naming the first bad field; `who` names the estimator.
   void Validate(const char* who) const;
@@ -53,6 +57,7 @@ struct LocalGraphOptions {
     v("bearing_residual", bearing_residual);
     v("known_prior_sigma", known_prior_sigma);
     v("local_solver", local_solver);
+    robust.VisitFields(v);
   }
   CostOptions Cost() const { return {weighting, bearing_residual, known_prior_sigma}; }
   bool Weighted() const { return weighting == Weighting::kCovariance; }
@@ -77,6 +82,7 @@ struct LocalGraph {
   std::span<const LandmarkRow> landmarks;  // i's own landmark sightings at k
   Mat6 prior_cov = Mat6::Zero();           // covariance weighting: of T̂_0i(k)
   std::map<int, Mat6> neighbour_cov;       // covariance weighting: j → of T̂_0j(k)
+  int k = 0;                               // the step (for the rows a robust solve rejects)
 };
 
 // With covariance weighting: an InputError naming the first row of step `in` without a
@@ -89,7 +95,10 @@ bool HasMeasurements(const LocalGraph& g);
 // Minimizes G_i(k) from the priors by options.local_solver, weighted as `options` say; writes robot i's solution
 // into *T_0i. With `euclidean` (depgo): the same graph, solved by EPGO (epgo_cost.h) with
 // those solver options instead; options' descent and local_solver are then unused.
+// With options.robust active, the rows the robust solve rejected are appended to *rejected
+// (sorted; options.robust is not supported with `euclidean`).
 SolveSummary SolveLocalGraph(const LocalGraph& g, const LocalGraphOptions& options, SE3* T_0i,
-                             const EpgoSolverOptions* euclidean = nullptr);
+                             const EpgoSolverOptions* euclidean = nullptr,
+                             std::vector<RejectedRow>* rejected = nullptr);
 
 }  // namespace mrloc

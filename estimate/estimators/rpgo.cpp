@@ -1,5 +1,7 @@
 #include "estimate/estimators/rpgo.h"
 
+#include <algorithm>
+
 #include "estimate/common/check.h"
 #include "estimate/common/error.h"
 #include "estimate/graph/gate.h"
@@ -14,6 +16,9 @@ void RpgoOptions::Validate() const {
   Incremental().Validate();
   ValidateLandmarkGate(landmark_gate, "rpgo");
   if (!(known_prior_sigma > 0)) throw UsageError("rpgo: known_prior_sigma must be > 0");
+  robust.Validate("rpgo");
+  if (robust.Active() && solver == RpgoSolver::kIncremental)
+    throw UsageError("rpgo: robust_loss needs solver levenberg_marquardt or gradient_descent, not incremental");
 }
 
 GradientDescentOptions RpgoOptions::Gd() const {
@@ -56,12 +61,22 @@ std::vector<SE3> VariablesOf(const GraphCost& g, const std::vector<SE3>& values)
   return x;
 }
 
-SolveSummary SolveCost(const GraphCost& g, std::vector<SE3>* values, const RpgoOptions& options) {
+// With `robust` (and options.robust active), the robust solve of the graph's edges `edges`.
+SolveSummary SolveCost(const GraphCost& g, std::vector<SE3>* values, const RpgoOptions& options,
+                       std::span<const Edge> edges = {}, RobustResult* robust = nullptr) {
   MRLOC_CHECK(options.solver != RpgoSolver::kIncremental, "SolveCost: the incremental solver grows with the graph");
   std::vector<SE3> x = VariablesOf(g, *values);
-  const SolveSummary s = options.solver == RpgoSolver::kGradientDescent
-                             ? MinimizeGradientDescent(g.cost, &x, options.Gd())
-                             : MinimizeLevenbergMarquardt(g.cost, &x, options.Lm());
+  auto solve = [&](const PoseGraphCost& cost, std::vector<SE3>* xx) {
+    return options.solver == RpgoSolver::kGradientDescent ? MinimizeGradientDescent(cost, xx, options.Gd())
+                                                          : MinimizeLevenbergMarquardt(cost, xx, options.Lm());
+  };
+  SolveSummary s;
+  if (robust) {
+    *robust = MinimizeRobust(g.cost, RobustMask(edges, options.robust), &x, options.robust, solve);
+    s = robust->summary;
+  } else {
+    s = solve(g.cost, &x);
+  }
   for (std::size_t u = 0; u < g.variable.size(); ++u)
     if (g.variable[u] != kGroundedIndex) (*values)[u] = x[g.variable[u]];
   return s;
@@ -70,9 +85,9 @@ SolveSummary SolveCost(const GraphCost& g, std::vector<SE3>* values, const RpgoO
 }  // namespace
 
 SolveSummary SolveGraph(const MeasurementGraph& graph, std::vector<SE3>* values,
-                        const RpgoOptions& options) {
+                        const RpgoOptions& options, RobustResult* robust) {
   MRLOC_CHECK(values->size() == graph.nodes().size(), "values not aligned with the graph");
-  return SolveCost(BuildCost(graph, options.Cost()), values, options);
+  return SolveCost(BuildCost(graph, options.Cost()), values, options, graph.edges(), robust);
 }
 
 std::map<int, Mat6> Rpgo::Covariances(const GraphCost& g, int k) const {
@@ -149,11 +164,23 @@ StepOutput Rpgo::Step(const StepInput& in) {
     return out;
   }
   const GraphCost cost = BuildCost(graph_, options_.Cost());  // once: the solve and the covariances
-  out.solves.push_back(SolveCost(cost, &values_, options_));
+  if (!options_.robust.Active()) {
+    out.solves.push_back(SolveCost(cost, &values_, options_));
+  } else {
+    // The whole of G(k) is re-decided; the rows of step k that the solve rejects are reported.
+    RobustResult robust;
+    out.solves.push_back(SolveCost(cost, &values_, options_, graph_.edges(), &robust));
+    for (std::size_t e = old_edges; e < graph_.edges().size(); ++e)
+      if (robust.rejected[e] && graph_.edges()[e].kind != EdgeKind::kInterTime) out.rejected.push_back(RejectedRowOf(graph_.edges()[e], in.k));
+    std::sort(out.rejected.begin(), out.rejected.end());
+    if (options_.weighting == Weighting::kCovariance) {
+      out.cov = Covariances({WeightedCost(cost.cost, robust.weights), cost.variable}, in.k);
+    }
+  }
   for (const auto& [robot, T] : initial_) {
     out.T_0i[robot] = values_[graph_.IndexOf({robot, in.k})];
   }
-  if (options_.weighting == Weighting::kCovariance) out.cov = Covariances(cost, in.k);
+  if (options_.weighting == Weighting::kCovariance && out.cov.empty()) out.cov = Covariances(cost, in.k);
   return out;
 }
 

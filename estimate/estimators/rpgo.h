@@ -24,6 +24,7 @@
 #include "estimate/solvers/gradient_descent.h"
 #include "estimate/solvers/incremental_chain.h"
 #include "estimate/solvers/levenberg_marquardt.h"
+#include "estimate/solvers/robust.h"
 
 namespace mrloc {
 
@@ -58,6 +59,9 @@ struct RpgoOptions {
   // m and rad per axis: covariance weighting's prior on a robot whose initial pose has no
   // covariance (known, Assumption 1)
   double known_prior_sigma = CostOptions{}.known_prior_sigma;
+  // outlier rejection: a robust loss on the inter-robot and landmark edges of G(k), re-decided at
+  // every step (solvers/robust.h); none by default, the papers' cost. Not with solver: incremental
+  RobustOptions robust;
 
   void Validate() const;
   void VisitFields(FieldVisitor& v) {
@@ -75,6 +79,7 @@ struct RpgoOptions {
     v("weighting", weighting);
     v("bearing_residual", bearing_residual);
     v("known_prior_sigma", known_prior_sigma);
+    robust.VisitFields(v);
   }
   CostOptions Cost() const { return {weighting, bearing_residual, known_prior_sigma}; }
   GradientDescentOptions Gd() const;
@@ -114,9 +119,10 @@ class Rpgo final : public RegisteredEstimator<Rpgo> {
   IncrementalChain chain_{1};  // solver: incremental; variable v is node v + 1
 };
 
-// Solves a measurement graph with the chosen solver, values aligned with graph.nodes()
-// (the grounded node is fixed). Shared by rpgo and tools.
+// Solves a measurement graph with the chosen solver and robust loss, values aligned with
+// graph.nodes() (the grounded node is fixed). Shared by rpgo and tools. With `robust`, the
+// robust solve's weights and rejections, per graph edge.
 SolveSummary SolveGraph(const MeasurementGraph& graph, std::vector<SE3>* values,
-                        const RpgoOptions& options);
+                        const RpgoOptions& options, RobustResult* robust = nullptr);
 
 }  // namespace mrloc

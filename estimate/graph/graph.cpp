@@ -48,12 +48,14 @@ void GrowGraph(const std::map<int, SE3>& initial, const StepRows& rows, Measurem
   }
   for (const InterRobotRow& r : rows.inter_robot) {
     MRLOC_CHECK(r.k == k, "inter-robot row of step " << r.k << " while growing to " << k);
-    graph->AddEdge({{r.observer, k}, {r.target, k}, r.z, EdgeKind::kInterRobot, 0, Vec3::Zero(), r.cov});
+    graph->AddEdge({{r.observer, k}, {r.target, k}, r.z, EdgeKind::kInterRobot, 0, Vec3::Zero(), r.cov,
+                    r.source_line});
   }
   for (const LandmarkRow& r : rows.landmark) {
     MRLOC_CHECK(r.k == k, "landmark row of step " << r.k << " while growing to " << k);
     MRLOC_CHECK(IsPointType(TypeOf(r.z)), "landmark row of type " << ToString(TypeOf(r.z)));
-    graph->AddEdge({{r.observer, k}, kGroundedNode, r.z, EdgeKind::kLandmark, r.landmark, r.p_0l, r.cov});
+    graph->AddEdge({{r.observer, k}, kGroundedNode, r.z, EdgeKind::kLandmark, r.landmark, r.p_0l, r.cov,
+                    r.source_line});
   }
 }
 

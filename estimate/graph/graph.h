@@ -33,6 +33,7 @@ struct Edge {
   int landmark = 0;           // kLandmark: the landmark's id
   Vec3 p_0l = Vec3::Zero();   // kLandmark: its known position in frame 0
   Covariance cov{};           // z's covariance (noise.h); empty: none given
+  long line = 0;              // kInterRobot, kLandmark: the row's line in its file (source_line)
 };
 
 // The value of the `to` end of e when it is a known frame: (I, p_0l) for a landmark edge,

@@ -63,6 +63,28 @@ struct LandmarkRow {
 // Whether a measurement type can be made of a landmark (a point): position, bearing, distance.
 bool IsPointType(MeasurementType type);
 
+// A gross error the simulator planted (outliers.csv, docs/formats.md §2): the ground truth of
+// outlier rejection, for scoring it. Estimators never read it.
+enum class OutlierKind {
+  kWrongRobot,  // the measurement of another robot, attributed to `target`
+  kFlip,        // pose, orientation: the other IPPE branch; position, bearing: the direction reversed
+  kUniform,     // a uniform random value of the row's type
+  kMixed,       // (simulate option only) each outlier one of the kinds above, at random
+};
+inline constexpr std::string_view kOutlierKindNames[] = {"wrong_robot", "flip", "uniform", "mixed"};
+inline std::span<const std::string_view> EnumNames(OutlierKind) { return kOutlierKindNames; }
+
+// Row `line` of inter_robot.csv (1-based, the header is line 1; InterRobotRow::source_line) is an
+// outlier of this kind. k, observer, target and type repeat that row's, as a check.
+struct OutlierRow {
+  long line = 0;
+  int k = 0;
+  int observer = 0;
+  int target = 0;
+  MeasurementType type = MeasurementType::kPose;
+  OutlierKind kind = OutlierKind::kUniform;
+};
+
 // Absolute poses T_0i(k) (map points in frame i(k) into frame 0), keyed by (k, robot).
 using PoseTable = std::map<PoseId, SE3>;
 // Covariances of absolute poses: (k, robot) → 6×6 of ξ in T_0i(k)·Exp(ξ).
@@ -85,6 +107,8 @@ struct MeasurementSet {
   std::vector<LandmarkRow> landmark_rows;    // non-decreasing k >= 0 (inter_landmark.csv, optional)
   std::optional<PoseTable> truth;            // truth.csv, if present
   std::optional<std::string> meta_yaml;      // meta.yaml verbatim, if present
+  // outliers.csv, if present: which inter-robot rows are planted gross errors (scoring only)
+  std::optional<std::vector<OutlierRow>> outliers;
 
   // The last step K: the largest k in any file (0 with no inter-time rows).
   int LastStep() const;

@@ -20,6 +20,10 @@ MeasurementSet ProjectMeasurementSet(const MeasurementSet& set, MeasurementType 
     if (row.cov.size() > 0) row.cov = *ProjectPoseCovariance(*pose, row.cov, to);  // exists where z does
     row.z = *z;  // last: `pose` points into it
   }
+  if (out.outliers) {  // the planted rows keep their lines and take their projected type
+    for (OutlierRow& o : *out.outliers)
+      if (o.type == MeasurementType::kPose) o.type = to;
+  }
   return out;
 }
 

@@ -39,7 +39,7 @@ TEST(Config, RejectsUnknownKeysSectionsTypesAndInvalidValues) {
             "neighbour_seed, both_directions, measurement_every, type, rotation_noise, odom_rot_sigma, meas_rot_sigma, "
             "odom_kappa, meas_kappa, odom_trans_sigma, meas_trans_sigma, distance_sigma, "
             "odom_speed_fraction, odom_yaw_rate_sigma, distance_fraction, with_distance, "
-            "initial_rot_sigma, initial_trans_sigma)");
+            "initial_rot_sigma, initial_trans_sigma, outlier_fraction, outlier_kind)");
   test::WriteText(f, "simulate:\n  path: spiral\n");
   EXPECT_EQ(ErrorOf([&] { LoadSimulateOptions(f); }),
             f.string() + ":2: simulate.path: expected loops, zigzag, setpoint, parallel or sinusoid, got 'spiral'");

@@ -1,0 +1,194 @@
+// Robust losses and graduated non-convexity (estimate/solvers/robust.h): the losses' closed
+// forms, IRLS ending at a stationary point of the robust cost (checked by finite differences),
+// GNC-TLS equal to the plain solution without outliers and to least squares on the inliers with
+// them, and the rejected rows equal to the planted ones.
+#include <gtest/gtest.h>
+
+#include <random>
+#include <set>
+
+#include "datasets/sim/simulator.h"
+#include "estimate/estimators/drpgo.h"
+#include "estimate/estimators/rpgo.h"
+#include "estimate/solvers/robust.h"
+
+namespace mrloc {
+namespace {
+
+SimOptions Contaminated(double fraction, MeasurementType type = MeasurementType::kPose) {
+  SimOptions o;
+  o.robots = 4;
+  o.steps = 25;
+  o.type = type;
+  o.outlier_fraction = fraction;
+  o.outlier_kind = OutlierKind::kMixed;
+  return o;
+}
+
+// The set without its outlier rows.
+MeasurementSet Inliers(const MeasurementSet& s) {
+  std::set<long> bad;
+  for (const OutlierRow& o : *s.outliers) bad.insert(o.line);
+  MeasurementSet c = s;
+  c.inter_robot.clear();
+  for (const InterRobotRow& r : s.inter_robot)
+    if (!bad.count(r.source_line)) c.inter_robot.push_back(r);
+  c.outliers.reset();
+  return c;
+}
+
+std::set<long> RejectedLines(const RunResult& r) {
+  std::set<long> lines;
+  for (const StepOutput& s : r.steps)
+    for (const RejectedRow& row : s.rejected) EXPECT_TRUE(lines.insert(row.line).second) << "rejected twice";
+  return lines;
+}
+
+std::set<long> OutlierLines(const MeasurementSet& s) {
+  std::set<long> lines;
+  for (const OutlierRow& o : *s.outliers) lines.insert(o.line);
+  return lines;
+}
+
+double MaxDifference(const PoseTable& a, const PoseTable& b) {
+  double d = 0;
+  for (const auto& [id, T] : a) {
+    d = std::max(d, (T.translation() - b.at(id).translation()).norm());
+    d = std::max(d, (T.rotation().Inverse() * b.at(id).rotation()).Angle());
+  }
+  return d;
+}
+
+TEST(Robust, LossesAreTheirClosedForms) {
+  const double c2 = 4;
+  for (double s : {0.0, 1.0, 4.0, 9.0, 100.0}) {
+    EXPECT_DOUBLE_EQ(RobustRho(RobustLoss::kNone, s, c2), s);
+    EXPECT_DOUBLE_EQ(RobustRho(RobustLoss::kHuber, s, c2), s <= 4 ? s : 4 * std::sqrt(s) - 4);
+    EXPECT_DOUBLE_EQ(RobustRho(RobustLoss::kCauchy, s, c2), 4 * std::log(1 + s / 4));
+    EXPECT_DOUBLE_EQ(RobustRho(RobustLoss::kGncTls, s, c2), std::min(s, 4.0));
+  }
+  // Huber is C¹ at the threshold.
+  const double h = 1e-6;
+  EXPECT_NEAR((RobustRho(RobustLoss::kHuber, c2 + h, c2) - RobustRho(RobustLoss::kHuber, c2 - h, c2)) / (2 * h), 1, 1e-6);
+}
+
+// IRLS ends where the robust cost's directional derivatives vanish (central differences along
+// random tangent directions of every node, not the solver's own gradient).
+TEST(Robust, HuberAndCauchyEndAtAStationaryPointOfTheRobustCost) {
+  const MeasurementSet s = Simulate(Contaminated(0.2), 5);
+  const MeasurementGraph g = BuildGraph(s, 12);
+  for (RobustLoss loss : {RobustLoss::kHuber, RobustLoss::kCauchy}) {
+    RpgoOptions o;
+    o.robust.robust_loss = loss;
+    o.epsilon = 1e-11;
+    std::vector<SE3> values = DeadReckoningValues(s, g).T_0u;
+    RobustResult rr;
+    SolveGraph(g, &values, o, &rr);
+    EXPECT_GT(rr.rounds, 2);
+    const GraphCost gc = BuildCost(g);
+    const std::vector<char> mask = RobustMask(g.edges(), o.robust);
+    std::vector<SE3> x;
+    for (std::size_t u = 0; u < gc.variable.size(); ++u)
+      if (gc.variable[u] != kGroundedIndex) x.push_back(values[u]);
+    std::mt19937_64 rng(3);
+    std::normal_distribution<double> n(0, 1);
+    const double step = 1e-5;
+    for (int trial = 0; trial < 5; ++trial) {
+      std::vector<Vec6> d(x.size());
+      for (Vec6& di : d)
+        for (int a = 0; a < 6; ++a) di(a) = n(rng);
+      auto moved = [&](double t) {
+        std::vector<SE3> y = x;
+        for (std::size_t u = 0; u < y.size(); ++u) y[u] = Retract(x[u], t * d[u]);
+        return RobustCost(gc.cost, mask, y, o.robust);
+      };
+      const double slope = (moved(step) - moved(-step)) / (2 * step);
+      const double curvature = (moved(step) - 2 * moved(0) + moved(-step)) / (step * step);
+      // Zero to within the difference's own error, far below the slope of a unit step.
+      EXPECT_LT(std::abs(slope), 1e-5 * std::max(1.0, curvature)) << NameOf(loss) << " direction " << trial;
+    }
+    // And not the plain solution: the loss changed the estimate.
+    std::vector<SE3> plain = DeadReckoningValues(s, g).T_0u;
+    SolveGraph(g, &plain, RpgoOptions{});
+    double moved = 0;
+    for (std::size_t u = 0; u < plain.size(); ++u) moved = std::max(moved, (plain[u].translation() - values[u].translation()).norm());
+    EXPECT_GT(moved, 1e-3) << NameOf(loss);
+  }
+}
+
+TEST(Robust, GncEqualsThePlainSolutionWithoutOutliers) {
+  for (MeasurementType type : {MeasurementType::kPose, MeasurementType::kPosition}) {
+    SimOptions so = Contaminated(0, type);
+    const MeasurementSet set = Simulate(so, 5);
+    RpgoOptions plain_o, gnc_o;
+    gnc_o.robust.robust_loss = RobustLoss::kGncTls;
+    Rpgo plain(plain_o), gnc(gnc_o);
+    const RunResult a = RunEstimator(plain, set);
+    const RunResult b = RunEstimator(gnc, set);
+    // Bit for bit: every residual is within its threshold, so GNC stops after the plain solve.
+    for (const auto& [id, T] : a.estimates) {
+      EXPECT_EQ(T.translation(), b.estimates.at(id).translation());
+      EXPECT_EQ(T.rotation().matrix(), b.estimates.at(id).rotation().matrix());
+    }
+    EXPECT_TRUE(RejectedLines(b).empty());
+  }
+}
+
+// With outliers, GNC-TLS rejects exactly the planted rows, and its estimates are least squares on
+// the inliers: those of the plain solver on the set without the outlier rows.
+TEST(Robust, GncRejectsThePlantedRowsAndEqualsLeastSquaresOnTheInliers) {
+  for (const auto& [type, seed] : {std::pair{MeasurementType::kPose, 1}, std::pair{MeasurementType::kPosition, 2}}) {
+    {
+      const MeasurementSet set = Simulate(Contaminated(0.3, type), static_cast<std::uint64_t>(seed));
+      ASSERT_GT(set.outliers->size(), 5u);
+      RpgoOptions gnc_o;
+      gnc_o.robust.robust_loss = RobustLoss::kGncTls;
+      Rpgo gnc(gnc_o), plain;
+      const RunResult robust = RunEstimator(gnc, set);
+      const RunResult clean = RunEstimator(plain, Inliers(set));
+      EXPECT_EQ(RejectedLines(robust), OutlierLines(set)) << ToString(type) << " seed " << seed;
+      EXPECT_LT(MaxDifference(robust.estimates, clean.estimates), 1e-6) << ToString(type) << " seed " << seed;
+      // The outliers do move the plain solution.
+      Rpgo plain2;
+      EXPECT_GT(MaxDifference(RunEstimator(plain2, set).estimates, clean.estimates), 0.1);
+    }
+  }
+}
+
+// Inside D-RPGO's local solves: a rejected row leaves robot i's local solution as if it were
+// absent (a wrongly named robot's prior then meets no edge), so the estimates are drpgo's on the
+// inliers.
+TEST(Robust, GncInEveryDrpgoLocalSolveRejectsThePlantedRows) {
+  for (const auto& [type, seed] : {std::pair{MeasurementType::kPose, 3}, std::pair{MeasurementType::kPosition, 4}}) {
+    const MeasurementSet set = Simulate(Contaminated(0.3, type), static_cast<std::uint64_t>(seed));
+    DrpgoOptions o;
+    o.robust.robust_loss = RobustLoss::kGncTls;
+    o.descent.epsilon = 1e-11;
+    Drpgo gnc(o);
+    DrpgoOptions po;
+    po.descent.epsilon = 1e-11;
+    Drpgo plain(po);
+    const RunResult robust = RunEstimator(gnc, set);
+    const RunResult clean = RunEstimator(plain, Inliers(set));
+    EXPECT_EQ(RejectedLines(robust), OutlierLines(set)) << ToString(type);
+    EXPECT_LT(MaxDifference(robust.estimates, clean.estimates), 1e-7) << ToString(type);
+    Drpgo plain2(po);
+    EXPECT_GT(MaxDifference(RunEstimator(plain2, set).estimates, clean.estimates), 0.1);
+  }
+}
+
+TEST(Robust, OptionsAreValidated) {
+  RpgoOptions o;
+  o.robust.robust_loss = RobustLoss::kGncTls;
+  o.solver = RpgoSolver::kIncremental;
+  EXPECT_THROW(o.Validate(), UsageError);
+  o.solver = RpgoSolver::kLevenbergMarquardt;
+  o.robust.gnc_factor = 1;
+  EXPECT_THROW(o.Validate(), UsageError);
+  o.robust.gnc_factor = 1.4;
+  o.robust.robust_quantile = 1;
+  EXPECT_THROW(o.Validate(), UsageError);
+}
+
+}  // namespace
+}  // namespace mrloc
