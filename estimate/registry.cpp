@@ -1,5 +1,7 @@
 #include "estimate/registry.h"
 
+#include <cctype>
+
 #include <algorithm>
 
 #include "estimate/common/error.h"
@@ -33,9 +35,20 @@ const std::vector<EstimatorEntry>& Estimators() {
   return entries;
 }
 
+std::string_view BaseEstimatorName(std::string_view name) {
+  const std::size_t at = name.find('@');
+  if (at == std::string_view::npos) return name;
+  const std::string_view label = name.substr(at + 1);
+  if (label.empty()) return {};
+  for (char c : label)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-') return {};
+  return name.substr(0, at);
+}
+
 const EstimatorEntry* FindEstimator(std::string_view name) {
+  const std::string_view base = BaseEstimatorName(name);
   for (const EstimatorEntry& e : Estimators())
-    if (e.name == name) return &e;
+    if (!base.empty() && e.name == base) return &e;
   return nullptr;
 }
 

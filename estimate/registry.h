@@ -46,7 +46,13 @@ struct EstimatorEntry {
 
 // Every registered estimator, in the order of registry.cpp (the order of lists and tables).
 const std::vector<EstimatorEntry>& Estimators();
-// nullptr for an unknown name.
+// A labelled configuration "NAME@LABEL" (rpgo@gnc) is estimator NAME with the options of
+// section NAME and then of section NAME@LABEL of the config (pipeline/config.h), run and written
+// under the whole name, so that a study can compare one estimator's options side by side. LABEL
+// is letters, digits, '_' and '-'. The estimator's name: the part before '@'; "" if the label is
+// malformed.
+std::string_view BaseEstimatorName(std::string_view name);
+// nullptr for an unknown name (of a labelled configuration: an unknown base or a bad label).
 const EstimatorEntry* FindEstimator(std::string_view name);
 // UsageError "unknown estimator 'x' (known: ...)" for an unknown name.
 const EstimatorEntry& GetEstimator(std::string_view name);

@@ -19,7 +19,9 @@ namespace {
 YAML::Node LoadConfig(const fs::path& file) {
   std::set<std::string> sections = {"simulate", "study", "recorded_run", "noise"};
   for (const EstimatorEntry& e : Estimators()) sections.emplace(e.name);
-  return LoadYamlFile(file, sections);
+  return LoadYamlFile(file, sections, [](const std::string& key) {
+    return key.find('@') != std::string::npos && FindEstimator(key) != nullptr;  // NAME@LABEL (registry.h)
+  });
 }
 
 // Reads section `name` of `config` (or nothing) into `options` over its defaults, then
@@ -65,7 +67,13 @@ std::string Describe(Options& options, const std::string& name) {
 ConfiguredEstimator MakeEstimator(const std::string& name, const std::optional<fs::path>& config) {
   const EstimatorEntry& entry = GetEstimator(name);
   std::unique_ptr<EstimatorOptions> options = entry.default_options();
-  ReadSection(config, name, *options, [&] { options->Validate(); });
+  const std::string base(BaseEstimatorName(name));
+  ReadSection(config, base, *options, [&] { options->Validate(); });
+  if (base != name) {  // a labelled configuration: its own section, over the estimator's
+    if (!config || !LoadConfig(*config)[name])
+      throw UsageError("estimator '" + name + "' needs a section '" + name + "' in --config (docs/formats.md §8)");
+    ReadSection(config, name, *options, [&] { options->Validate(); });
+  }
   return {options->Make(), Describe(*options, name)};
 }
 

@@ -9,6 +9,7 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "datasets/io/csv.h"
 #include "datasets/io/measurement_io.h"
@@ -19,6 +20,7 @@
 #include "pipeline/batch.h"
 #include "pipeline/config.h"
 #include "pipeline/progress.h"
+#include "pipeline/sweep_table.h"
 #include "pipeline/worker_pool.h"
 
 #ifndef MRLOC_CONFIG_DIR
@@ -101,6 +103,41 @@ std::optional<PlotSeries> ReadBatchCrlb(const fs::path& path) {
 }
 
 std::string Cell(double v) { return std::isfinite(v) ? FormatDouble(v) : ""; }
+
+// The final step against the sweep (sweep_table.h): final.csv, final.png and the Markdown, with
+// each value's rejection totals from its batch's rejection.csv.
+std::string FinalView(const StudyOptions& study, const fs::path& out, const std::vector<SummaryRow>& all, int last_step) {
+  std::map<std::tuple<std::string, std::string, std::string>, std::array<std::string, 4>> rejection;
+  for (const std::string& value : study.values) {
+    const fs::path path = out / (study.sweep + "=" + value) / "batch" / "rejection.csv";
+    std::error_code ec;
+    if (!fs::exists(path, ec)) continue;
+    CsvReader r(path, {"variant", "estimator", "trials", "rejected", "outliers", "true_rejections", "precision", "recall"});
+    while (r.Next()) {
+      rejection[{value, std::string(r.Str(0)), std::string(r.Str(1))}] = {std::string(r.Str(3)), std::string(r.Str(4)),
+                                                                          std::string(r.Str(6)), std::string(r.Str(7))};
+    }
+  }
+  std::vector<FinalPoint> points;
+  for (const SummaryRow& r : all) {
+    if (r.robot != study.robot || r.k != last_step) continue;
+    FinalPoint p{r.value, r.variant, r.estimator, r.rms, r.rms_lo, r.rms_hi, "", "", "", ""};
+    if (auto it = rejection.find({r.value, r.variant, r.estimator}); it != rejection.end()) {
+      std::tie(p.rejected, p.outliers, p.precision, p.recall) =
+          std::tie(it->second[0], it->second[1], it->second[2], it->second[3]);
+    }
+    points.push_back(std::move(p));
+  }
+  WriteFileAtomic(out / "final.csv", FinalCsv(points, study.sweep));
+  const auto series = FinalSeries(points, false);
+  if (!series.empty()) {
+    WriteLinePlot(out / "final.png", series,
+                  {study.title + " - final step k = " + std::to_string(last_step), study.sweep, "RMS position error [m]",
+                   900, 560});
+  }
+  return "### The final step k = " + std::to_string(last_step) + " against " + study.sweep +
+         " (final.csv, final.png)\n\n" + FinalMarkdown(points, study.sweep);
+}
 
 }  // namespace
 
@@ -255,6 +292,7 @@ ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& i
     }
     md += buf;
   }
+  if (!study.sweep.empty()) md += "\n" + FinalView(study, report.out, all, last_step);
   report.markdown = md;
   WriteFileAtomic(report.out / "summary.md", md);
 

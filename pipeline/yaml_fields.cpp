@@ -28,7 +28,8 @@ std::string YamlString(const std::string& value) {
 
 long LineOf(const YAML::Node& n) { return n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
 
-YAML::Node LoadYamlFile(const fs::path& file, const std::set<std::string>& sections) {
+YAML::Node LoadYamlFile(const fs::path& file, const std::set<std::string>& sections,
+                        const std::function<bool(const std::string&)>& also) {
   std::error_code ec;
   if (!fs::exists(file, ec)) throw InputError(file, 0, "config file not found");
   YAML::Node root;
@@ -43,7 +44,7 @@ YAML::Node LoadYamlFile(const fs::path& file, const std::set<std::string>& secti
   if (!root.IsMap()) throw InputError(file, LineOf(root), "a config file is a map of sections");
   for (auto it = root.begin(); it != root.end(); ++it) {
     const std::string key = it->first.as<std::string>();
-    if (sections.count(key)) continue;
+    if (sections.count(key) || (also && also(key))) continue;
     throw InputError(file, LineOf(it->first), "unknown section '" + key + "' (known: " + JoinNames(sections) + ")");
   }
   return root;

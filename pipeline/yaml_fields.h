@@ -7,6 +7,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
+#include <functional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -21,7 +22,9 @@ long LineOf(const YAML::Node& n);
 
 // Loads a config file whose top level is a map of sections; an unknown section is an
 // InputError listing the known ones.
-YAML::Node LoadYamlFile(const std::filesystem::path& file, const std::set<std::string>& sections);
+// `also`: accepts further section names (a labelled estimator configuration, registry.h).
+YAML::Node LoadYamlFile(const std::filesystem::path& file, const std::set<std::string>& sections,
+                        const std::function<bool(const std::string&)>& also = {});
 
 // Reads the keys of one section into the fields visited.
 class FieldReader final : public FieldVisitor {

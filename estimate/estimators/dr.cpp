@@ -1,5 +1,7 @@
 #include "estimate/estimators/dr.h"
 
+#include <algorithm>
+
 #include "estimate/common/check.h"
 #include "estimate/estimators/local_graph.h"
 #include "estimate/graph/gate.h"
@@ -20,10 +22,11 @@ void DeadReckoning::Reset(const Priors& priors) {
 StepOutput DeadReckoning::Step(const StepInput& in) {
   MRLOC_CHECK(in.k == next_k_, "step " << in.k << " out of order, expected " << next_k_);
   ++next_k_;
-  if (options_.Weighted() && !in.rows.landmark.empty()) RequireCovariances(in, "dr");
+  if (options_.NeedsCovariance() && !in.rows.landmark.empty())
+    RequireCovariances(in, "dr", options_.Weighted() ? "weighting: covariance" : "chi2_gate");
   for (const auto& [robot, row] : OdometryRowsOf(in, T_0i_)) {
     T_0i_.at(robot) = T_0i_.at(robot) * row->T_prev_curr;
-    if (options_.Weighted() && row->cov.size() > 0) cov_.at(robot).Propagate(*row, options_);
+    if (options_.NeedsCovariance() && row->cov.size() > 0) cov_.at(robot).Propagate(*row, options_);
   }
   StepOutput out;
   // Landmark sightings: each robot's own graph {0, i} (local_graph.h without neighbours).
@@ -34,8 +37,12 @@ StepOutput DeadReckoning::Step(const StepInput& in) {
   for (const LandmarkRow& r : kept) seen[r.observer].push_back(r);
   for (const auto& [robot, rows] : seen) {
     SE3& T = T_0i_.at(robot);
-    out.solves.push_back(SolveLocalGraph({robot, T, {}, {}, rows, cov_.at(robot).P, {}}, options_, &T));
+    std::vector<RejectedRow> rejected;
+    out.solves.push_back(
+        SolveLocalGraph({robot, T, {}, {}, rows, cov_.at(robot).P, {}, in.k}, options_, &T, nullptr, &rejected));
+    out.rejected.insert(out.rejected.end(), rejected.begin(), rejected.end());
   }
+  std::sort(out.rejected.begin(), out.rejected.end());
   out.T_0i = T_0i_;
   return out;
 }

@@ -49,7 +49,7 @@ void DrpgoAgent::SendMeasurements(std::span<const InterRobotRow> own,
     m.to = r.target;
     m.k = k_;
     m.T_0_from = T_0i_;
-    if (options_.Weighted()) m.P_from = cov_.P;
+    if (options_.NeedsCovariance()) m.P_from = cov_.P;
     m.measurements.push_back(r);
     local_edges_.push_back(r);
   }
@@ -74,7 +74,7 @@ void DrpgoAgent::ReceiveAndReply(SimulatedChannel<DrpgoMessage>* ch) {
     Absorb(m);
     if (std::find(sent_to_.begin(), sent_to_.end(), m.from) == sent_to_.end()) {
       sent_to_.push_back(m.from);
-      ch->Send(DrpgoMessage{robot_, m.from, k_, T_0i_, {}, options_.Weighted() ? std::optional<Mat6>(cov_.P) : std::nullopt});
+      ch->Send(DrpgoMessage{robot_, m.from, k_, T_0i_, {}, options_.NeedsCovariance() ? std::optional<Mat6>(cov_.P) : std::nullopt});
     }
   }
 }
@@ -120,6 +120,7 @@ StepOutput Drpgo::Step(const StepInput& in) {
   MRLOC_CHECK(in.k == next_k_, "step " << in.k << " out of order");
   ++next_k_;
   if (options_.Weighted()) RequireCovariances(in, who_);
+  else if (options_.chi2_gate > 0) RequireCovariances(in, who_, "chi2_gate");
   // 1. Priors T̂_0j(k).
   const auto odometry = OdometryRowsOf(in, agents_);
   for (auto& [robot, agent] : agents_) agent.Predict(in.k, in.k > 0 ? odometry.at(robot) : nullptr);

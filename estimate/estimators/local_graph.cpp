@@ -14,6 +14,7 @@ void LocalGraphOptions::Validate(const char* who) const {
   ValidateLandmarkGate(landmark_gate, who);
   if (!(known_prior_sigma > 0)) throw UsageError(std::string(who) + ": known_prior_sigma must be > 0");
   robust.Validate(who);
+  ValidateChi2Gate(chi2_gate, who);
 }
 
 Mat6 PriorCovariance::Initial(const Priors& priors, int robot, const LocalGraphOptions& o) {
@@ -22,17 +23,17 @@ Mat6 PriorCovariance::Initial(const Priors& priors, int robot, const LocalGraphO
 }
 
 void PriorCovariance::Propagate(const InterTimeRow& odometry, const LocalGraphOptions& o) {
-  if (!o.Weighted()) return;
+  if (!o.NeedsCovariance()) return;
   if (odometry.cov.size() == 0)
-    throw InputError("weighting: covariance needs the inter-time rows' covariances, but robot " +
+    throw InputError(std::string(o.Weighted() ? "weighting: covariance" : "chi2_gate") + " needs the inter-time rows' covariances, but robot " +
                      std::to_string(odometry.robot) + "'s row at step " + std::to_string(odometry.k) +
                      " has none (docs/formats.md §2.1)");
   P = ComposeCovariance(P, odometry.T_prev_curr, odometry.cov);
 }
 
-void RequireCovariances(const StepInput& in, const char* who) {
+void RequireCovariances(const StepInput& in, const char* who, const char* why) {
   auto fail = [&](const char* what, long line) {
-    throw InputError(std::string(who) + ": weighting: covariance needs a covariance on every measurement, but " +
+    throw InputError(std::string(who) + ": " + why + " needs a covariance on every measurement, but " +
                      what + " row of step " + std::to_string(in.k) + (line ? " (line " + std::to_string(line) + ")" : "") +
                      " has none (docs/formats.md §2.1)");
   };
@@ -69,16 +70,32 @@ SolveSummary SolveLocalGraph(const LocalGraph& g, const LocalGraphOptions& optio
     prior_edge(j, T_0j, weighted ? g.neighbour_cov.at(j) : Mat6::Zero());
     x.push_back(T_0j);
   }
+  // The χ² gate at the priors (graph/gate.h), before the solve.
+  std::vector<RejectedRow> gated;
+  auto pose_of = [&](int robot) -> const SE3& { return robot == g.robot ? g.T_0i_prior : g.neighbour_prior.at(robot); };
+  auto cov_of = [&](int robot) -> Mat6 { return robot == g.robot ? g.prior_cov : g.neighbour_cov.at(robot); };
+  auto add = [&](Edge e, int target) {
+    if (options.chi2_gate > 0) {
+      MRLOC_CHECK(g.neighbour_cov.size() == g.neighbour_prior.size(), "the chi2 gate needs the priors' covariances");
+      const bool landmark = e.kind == EdgeKind::kLandmark;
+      const SE3 T_v = landmark ? KnownFrame(e) : pose_of(target);
+      const Mat6 P_v = landmark ? Mat6(Mat6::Zero()) : cov_of(target);
+      if (!Chi2GatePasses(e, pose_of(e.from.robot), cov_of(e.from.robot), T_v, P_v, options.chi2_gate)) {
+        gated.push_back(RejectedRowOf(e, g.k));
+        return;
+      }
+    }
+    graph.AddEdge(std::move(e));
+  };
   for (const InterRobotRow& r : g.edges) {
     MRLOC_CHECK(graph.HasNode({r.observer, 0}) && graph.HasNode({r.target, 0}), "edge outside the local graph");
-    graph.AddEdge({{r.observer, 0}, {r.target, 0}, r.z, EdgeKind::kInterRobot, 0, Vec3::Zero(), r.cov,
-                   r.source_line});
+    add({{r.observer, 0}, {r.target, 0}, r.z, EdgeKind::kInterRobot, 0, Vec3::Zero(), r.cov, r.source_line}, r.target);
   }
   for (const LandmarkRow& r : g.landmarks) {
     MRLOC_CHECK(r.observer == g.robot, "robot " << g.robot << " given robot " << r.observer << "'s sighting");
-    graph.AddEdge({{g.robot, 0}, kGroundedNode, r.z, EdgeKind::kLandmark, r.landmark, r.p_0l, r.cov,
-                   r.source_line});
+    add({{g.robot, 0}, kGroundedNode, r.z, EdgeKind::kLandmark, r.landmark, r.p_0l, r.cov, r.source_line}, 0);
   }
+  if (rejected) rejected->insert(rejected->end(), gated.begin(), gated.end());
   if (euclidean) {  // D-EPGO: the same graph, EPGO's cost and solver (Sec. 6.3)
     MRLOC_CHECK(!options.robust.Active(), "a robust loss with EPGO's local solver (depgo has no robust options)");
     EpgoGraphCost ec = BuildEpgoCost(graph, {options.weighting, options.known_prior_sigma});
@@ -103,10 +120,10 @@ SolveSummary SolveLocalGraph(const LocalGraph& g, const LocalGraphOptions& optio
     s = r.summary;
     for (std::size_t e = 0; e < graph.edges().size(); ++e)
       if (r.rejected[e] && rejected && graph.edges()[e].kind != EdgeKind::kInterTime) rejected->push_back(RejectedRowOf(graph.edges()[e], g.k));
-    if (rejected) std::sort(rejected->begin(), rejected->end());
   } else {
     s = solve(cost.cost, &x);
   }
+  if (rejected) std::sort(rejected->begin(), rejected->end());
   s.robot = g.robot;
   *T_0i = x[0];
   return s;

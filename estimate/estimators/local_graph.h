@@ -44,6 +44,11 @@ struct LocalGraphOptions {
   LocalSolver local_solver = LocalSolver::kLevenbergMarquardt;
   // m and rad per axis: covariance weighting's initial-pose covariance where initial.csv has none
   double known_prior_sigma = CostOptions{}.known_prior_sigma;
+  // χ² gate quantile p, in (0, 1); 0: off (the paper). An inter-robot or landmark row is left out
+  // of G_i(k) when its Mahalanobis distance at the priors, with their dead-reckoned covariances,
+  // exceeds χ²_d(p) (graph/gate.h). Needs every row's covariance; the priors' covariances then
+  // travel in the messages, as with covariance weighting
+  double chi2_gate = 0;
   // outlier rejection inside each solve of G_i(k): a robust loss on its inter-robot and landmark
   // edges, the priors known inliers (solvers/robust.h); none by default, the paper's cost
   RobustOptions robust;
@@ -57,10 +62,13 @@ struct LocalGraphOptions {
     v("bearing_residual", bearing_residual);
     v("known_prior_sigma", known_prior_sigma);
     v("local_solver", local_solver);
+    v("chi2_gate", chi2_gate);
     robust.VisitFields(v);
   }
   CostOptions Cost() const { return {weighting, bearing_residual, known_prior_sigma}; }
   bool Weighted() const { return weighting == Weighting::kCovariance; }
+  // Whether the priors' covariances are propagated and exchanged: weighting or the χ² gate.
+  bool NeedsCovariance() const { return Weighted() || chi2_gate > 0; }
 };
 
 // A robot's dead-reckoned pose and its covariance (of ξ in T_0i·Exp(ξ)), for covariance
@@ -85,9 +93,9 @@ struct LocalGraph {
   int k = 0;                               // the step (for the rows a robust solve rejects)
 };
 
-// With covariance weighting: an InputError naming the first row of step `in` without a
-// covariance; `who` names the estimator.
-void RequireCovariances(const StepInput& in, const char* who);
+// With covariance weighting or the χ² gate: an InputError naming the first row of step `in`
+// without a covariance; `who` names the estimator, `why` the option that needs them.
+void RequireCovariances(const StepInput& in, const char* who, const char* why = "weighting: covariance");
 
 // Whether the graph has anything beyond i's prior (else the solution is the prior).
 bool HasMeasurements(const LocalGraph& g);

@@ -9,6 +9,7 @@
 #include <span>
 #include <vector>
 
+#include "estimate/graph/graph.h"
 #include "estimate/graph/measurement_set.h"
 
 namespace mrloc {
@@ -25,5 +26,19 @@ long GateLandmarks(std::span<const LandmarkRow> rows, const std::function<const 
 
 // Throws UsageError unless 0 <= gate <= π; `who` names the estimator.
 void ValidateLandmarkGate(double gate, const char* who);
+
+// The χ² gate (docs/estimators.md, "Outlier rejection"): the Mahalanobis distance d² = rᵀS⁻¹r of
+// edge e's residual r (cost.h; a bearing in its tangent-plane angle form) at the predicted ends
+// T_0u, T_0v, with
+//   S = A Σ_z Aᵀ + J_u B_u P_u B_uᵀ J_uᵀ + J_v B_v P_v B_vᵀ J_vᵀ,
+// Σ_z the row's covariance (e.cov; it must have one), A = diag(R̂, I) for a pose (r ≈ Aξ at the
+// truth) and I otherwise, P the ends' covariances of ξ in T·Exp(ξ) and B = diag(R, I) their map
+// to the retraction's [δt; δR]. A known end (the grounded node, a landmark) passes P = 0. The row
+// passes a gate of quantile p when d² ≤ χ²_d(p), d = dim r.
+double GateDistanceSquared(const Edge& e, const SE3& T_0u, const Mat6& P_u, const SE3& T_0v, const Mat6& P_v,
+                           int* dim = nullptr);
+bool Chi2GatePasses(const Edge& e, const SE3& T_0u, const Mat6& P_u, const SE3& T_0v, const Mat6& P_v, double p);
+// Throws UsageError unless p is 0 (off) or in (0, 1).
+void ValidateChi2Gate(double p, const char* who);
 
 }  // namespace mrloc

@@ -192,3 +192,62 @@ TEST(Robust, OptionsAreValidated) {
 
 }  // namespace
 }  // namespace mrloc
+
+namespace mrloc {
+namespace {
+
+// Five robots that all see each other, at k = 0 only.
+SimOptions FirstStepOnly(MeasurementType type, double outlier_fraction) {
+  SimOptions o;
+  o.robots = 5;
+  o.steps = 0;
+  o.drop_fraction = 0;
+  o.range = 100;
+  o.type = type;
+  o.outlier_fraction = outlier_fraction;
+  return o;
+}
+
+// The χ² gate at k = 0, where the priors are known (P ≈ 0) and S is the rows' own covariance: on
+// outlier-free Gaussian data its false-rejection rate is 1 − p (binomial bounds at 4σ), and with
+// planted gross errors it rejects every one of them.
+TEST(Chi2Gate, FalseRejectionRateIsOneMinusTheQuantile) {
+  const double p = 0.9;
+  for (MeasurementType type : {MeasurementType::kPose, MeasurementType::kPosition, MeasurementType::kBearing,
+                               MeasurementType::kDistance}) {
+    long rows = 0, rejected = 0;
+    for (std::uint64_t seed = 1; seed <= 150; ++seed) {
+      const SimOptions o = FirstStepOnly(type, 0);
+      DrpgoOptions d;
+      d.chi2_gate = p;
+      Drpgo drpgo(d);
+      const MeasurementSet set = Simulate(o, seed);
+      rows += static_cast<long>(set.inter_robot.size());
+      rejected += static_cast<long>(RejectedLines(RunEstimator(drpgo, set)).size());
+    }
+    const double rate = static_cast<double>(rejected) / static_cast<double>(rows);
+    const double sd = std::sqrt(p * (1 - p) / static_cast<double>(rows));
+    EXPECT_NEAR(rate, 1 - p, 4 * sd) << ToString(type) << ": " << rejected << " of " << rows;
+  }
+}
+
+TEST(Chi2Gate, RejectsEveryPlantedRowAtTheFirstStepAndNeedsCovariances) {
+  const SimOptions o = FirstStepOnly(MeasurementType::kPose, 0.3);
+  DrpgoOptions d;
+  d.chi2_gate = 0.999;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    const MeasurementSet set = Simulate(o, seed);
+    Drpgo drpgo(d);
+    const std::set<long> rejected = RejectedLines(RunEstimator(drpgo, set));
+    for (long line : OutlierLines(set)) EXPECT_TRUE(rejected.count(line)) << "seed " << seed << " line " << line;
+  }
+  MeasurementSet bare = Simulate(o, 1);
+  for (InterRobotRow& r : bare.inter_robot) r.cov = Covariance();
+  Drpgo drpgo(d);
+  EXPECT_THROW(RunEstimator(drpgo, bare), InputError);
+  d.chi2_gate = 1;
+  EXPECT_THROW(d.Validate(), UsageError);
+}
+
+}  // namespace
+}  // namespace mrloc

@@ -1,0 +1,33 @@
+// The final-step view of a study with a sweep (reproduce; docs/formats.md §7): per variant and
+// estimator, the final error at each sweep value with its 95 % interval, the outlier-rejection
+// totals where the batch wrote rejection.csv, and each method's breakdown value: the first sweep
+// value at which its final error exceeds twice its error at the first value (the outlier study's
+// breakdown rate, when the sweep is outlier_fraction and the first value is 0).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "evaluate/plot.h"
+
+namespace mrloc {
+
+struct FinalPoint {
+  std::string value, variant, estimator;
+  double rms = 0, rms_lo = 0, rms_hi = 0;  // final-step position RMS and its interval
+  // From rejection.csv (rejection.h), empty where none: totals and ratios as written there.
+  std::string rejected, outliers, precision, recall;
+};
+
+// final.csv: SWEEP,variant,estimator,rms,rms_lo,rms_hi,rejected,outliers,precision,recall.
+std::string FinalCsv(const std::vector<FinalPoint>& points, const std::string& sweep);
+// A Markdown table, one row per (variant, estimator) and sweep value, then the breakdown values.
+std::string FinalMarkdown(const std::vector<FinalPoint>& points, const std::string& sweep);
+// The first value of `points` of one (variant, estimator), in sweep order, whose rms exceeds twice
+// the first one's; "" if none does.
+std::string BreakdownValue(const std::vector<FinalPoint>& curve);
+// One series per (variant, estimator) against the numeric sweep value, with its interval bounds
+// as two thin series ("... 95% lo/hi") after it; values that are not numbers are skipped.
+std::vector<PlotSeries> FinalSeries(const std::vector<FinalPoint>& points, bool with_intervals);
+
+}  // namespace mrloc

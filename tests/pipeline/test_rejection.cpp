@@ -1,0 +1,98 @@
+// Outlier accounting through the binary (pipeline/rejection.h, sweep_table.h): a labelled
+// estimator configuration, OUT.rejected.csv against the planted outliers, batch's precision and
+// recall, and the breakdown value of a sweep.
+#include <gtest/gtest.h>
+
+#include "common/test_util.h"
+#include "datasets/io/measurement_io.h"
+#include "datasets/sim/simulator.h"
+#include "pipeline/sweep_table.h"
+
+namespace mrloc {
+namespace {
+
+void WriteContaminated(const std::filesystem::path& dir, std::uint64_t seed) {
+  SimOptions o;
+  o.robots = 4;
+  o.steps = 25;
+  o.outlier_fraction = 0.3;
+  WriteMeasurementSet(dir, Simulate(o, seed));
+}
+
+TEST(Rejection, LabelledGncConfigurationListsExactlyThePlantedRows) {
+  test::TempDir tmp;
+  WriteContaminated(tmp / "s", 3);
+  test::WriteText(tmp / "c.yaml", "drpgo:\n  epsilon: 1e-11\ndrpgo@gnc:\n  robust_loss: gnc_tls\n");
+  const auto r = test::RunMrloc("estimate " + (tmp / "s").string() + " --estimator drpgo@gnc --config " +
+                                (tmp / "c.yaml").string() + " --out " + (tmp / "e.csv").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string summary = test::ReadText(tmp / "e.summary.yaml");
+  EXPECT_NE(summary.find("drpgo@gnc:"), std::string::npos);
+  EXPECT_NE(summary.find("robust_loss: gnc_tls"), std::string::npos);
+  EXPECT_NE(summary.find("epsilon: 1e-11"), std::string::npos);  // the base section applies too
+  // Every listed row is rejected and planted, and every planted row is listed.
+  const std::string rejected = test::ReadText(tmp / "e.rejected.csv");
+  const std::string outliers = test::ReadText(tmp / "s" / "outliers.csv");
+  long lines = 0, planted = 0;
+  for (std::size_t at = 0; (at = rejected.find('\n', at)) != std::string::npos; ++at) ++lines;
+  for (std::size_t at = 0; (at = outliers.find('\n', at)) != std::string::npos; ++at) ++planted;
+  EXPECT_EQ(lines, planted);
+  std::size_t count = 0;
+  for (std::size_t at = 0; (at = rejected.find(",1,1\n", at)) != std::string::npos; ++at) ++count;
+  EXPECT_EQ(static_cast<long>(count), planted - 1);
+  EXPECT_NE(summary.find("inter_robot: {pose: " + std::to_string(planted - 1) + "}"), std::string::npos) << summary;
+
+  // The plain drpgo rejects nothing, and says so beside the planted rows.
+  const auto p = test::RunMrloc("estimate " + (tmp / "s").string() + " --estimator drpgo --out " + (tmp / "p.csv").string());
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  EXPECT_EQ(test::ReadText(tmp / "p.rejected.csv").find(",1,1\n"), std::string::npos);
+  EXPECT_NE(test::ReadText(tmp / "p.summary.yaml").find("inter_robot: {}"), std::string::npos);
+}
+
+TEST(Rejection, LabelsNeedTheirSectionAndAWellFormedName) {
+  test::TempDir tmp;
+  WriteContaminated(tmp / "s", 3);
+  test::WriteText(tmp / "c.yaml", "drpgo:\n  epsilon: 1e-9\n");
+  const auto r = test::RunMrloc("estimate " + (tmp / "s").string() + " --estimator drpgo@gnc --config " +
+                                (tmp / "c.yaml").string() + " --out " + (tmp / "e.csv").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("needs a section 'drpgo@gnc'"), std::string::npos) << r.err;
+  const auto bad = test::RunMrloc("estimate " + (tmp / "s").string() + " --estimator 'drpgo@' --out " + (tmp / "e.csv").string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("unknown estimator 'drpgo@'"), std::string::npos) << bad.err;
+  // A labelled section whose base is no estimator is an unknown section.
+  test::WriteText(tmp / "d.yaml", "nosuch@x:\n  epsilon: 1\n");
+  const auto sec = test::RunMrloc("estimate " + (tmp / "s").string() + " --estimator drpgo --config " +
+                                  (tmp / "d.yaml").string() + " --out " + (tmp / "e.csv").string());
+  EXPECT_EQ(sec.exit_code, 2);
+  EXPECT_NE(sec.err.find("unknown section 'nosuch@x'"), std::string::npos) << sec.err;
+}
+
+TEST(Rejection, BatchReportsPrecisionAndRecallAgainstThePlantedRows) {
+  test::TempDir tmp;
+  WriteContaminated(tmp / "trial_0000", 3);
+  WriteContaminated(tmp / "trial_0001", 4);
+  test::WriteText(tmp / "c.yaml", "drpgo@gnc:\n  robust_loss: gnc_tls\n");
+  const auto r = test::RunMrloc("batch " + (tmp / "trial_0000").string() + " " + (tmp / "trial_0001").string() +
+                                " --estimators drpgo,drpgo@gnc --config " + (tmp / "c.yaml").string() + " --out " +
+                                (tmp / "b").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string csv = test::ReadText(tmp / "b" / "rejection.csv");
+  EXPECT_NE(csv.find("as-is,drpgo,2,0,"), std::string::npos) << csv;       // nothing rejected: no precision
+  EXPECT_NE(csv.find(",1.000,1.000\n"), std::string::npos) << csv;          // drpgo@gnc: all, and only, the planted
+  EXPECT_NE(test::ReadText(tmp / "b" / "summary.md").find("| as-is | drpgo@gnc | 2 |"), std::string::npos);
+}
+
+TEST(SweepTable, BreakdownIsTheFirstValueAboveTwiceTheFirstError) {
+  auto pt = [](std::string v, double rms) { return FinalPoint{v, "as-is", "x", rms, rms, rms, "", "", "", ""}; };
+  EXPECT_EQ(BreakdownValue({pt("0", 1.0), pt("0.1", 1.5), pt("0.2", 2.0), pt("0.3", 2.5), pt("0.4", 9)}), "0.3");
+  EXPECT_EQ(BreakdownValue({pt("0", 1.0), pt("0.1", 2.0)}), "");
+  const std::string md = FinalMarkdown({pt("0", 1.0), pt("0.5", 3.0)}, "outlier_fraction");
+  EXPECT_NE(md.find("| x | 0.5 |"), std::string::npos) << md;
+  const auto series = FinalSeries({pt("0", 1.0), pt("0.5", 3.0)}, true);
+  ASSERT_EQ(series.size(), 3u);
+  EXPECT_EQ(series[0].x, (std::vector<double>{0, 0.5}));
+}
+
+}  // namespace
+}  // namespace mrloc
