@@ -1,6 +1,7 @@
 #include "estimate/estimators/joint_filter.h"
 
 #include "estimate/common/check.h"
+#include "estimate/common/chi_square.h"
 #include "estimate/common/error.h"
 #include "estimate/estimators/local_graph.h"
 #include "estimate/graph/gate.h"
@@ -21,6 +22,7 @@ Mat6 ErrorFromTangent(const Mat3& R) {
 
 void JointFilterOptions::Validate(const char* who) const {
   ValidateLandmarkGate(landmark_gate, who);
+  ValidateChi2Gate(chi2_gate, who);
   if (!(known_prior_sigma > 0)) throw UsageError(std::string(who) + ": known_prior_sigma must be > 0");
 }
 
@@ -29,6 +31,7 @@ std::vector<FilterRow> JointPoseFilter::InterRobotRows(const StepInput& in) cons
   for (const InterRobotRow& r : in.rows.inter_robot) {
     MRLOC_CHECK(Has(r.observer) && Has(r.target), "unknown robot in a row of step " << in.k);
     rows.push_back(MakeFilterRow(r.observer, r.target, r.z, false, 0, Vec3::Zero(), r.cov));
+    rows.back().id = {false, r.source_line, r.k, r.observer, r.target, TypeOf(r.z)};
   }
   return rows;
 }
@@ -42,7 +45,10 @@ std::vector<FilterRow> JointPoseFilter::LandmarkRows(const StepInput& in, double
   std::vector<LandmarkRow> kept;
   *gated = GateLandmarks(in.rows.landmark, [&](int robot) -> const SE3& { return predicted.at(robot); }, gate, &kept);
   std::vector<FilterRow> rows;
-  for (const LandmarkRow& r : kept) rows.push_back(MakeFilterRow(r.observer, 0, r.z, true, r.landmark, r.p_0l, r.cov));
+  for (const LandmarkRow& r : kept) {
+    rows.push_back(MakeFilterRow(r.observer, 0, r.z, true, r.landmark, r.p_0l, r.cov));
+    rows.back().id = {true, r.source_line, r.k, r.observer, r.landmark, TypeOf(r.z)};
+  }
   return rows;
 }
 
@@ -146,6 +152,20 @@ void JointPoseFilter::Update(std::span<const FilterRow> rows) {
   }
   P_ = Gr * P_ * Gr.transpose();
   P_ = 0.5 * (P_ + P_.transpose()).eval();
+}
+
+bool JointPoseFilter::InnovationPasses(const FilterRow& row, double p) const {
+  if (p <= 0) return true;
+  EdgeResidual res;
+  EvaluateEdge(row.edge, Pose(row.robot_u), row.robot_v > 0 ? Pose(row.robot_v) : SE3::Identity(), true, &res);
+  const int d = res.dim;
+  const long n = P_.rows();
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(d, n);
+  H.block(0, Block(row.robot_u), d, 6) = res.J_u.topRows(d);
+  if (row.robot_v > 0) H.block(0, Block(row.robot_v), d, 6) += res.J_v.topRows(d);
+  const Eigen::MatrixXd S = H * P_ * H.transpose() + Eigen::MatrixXd::Identity(d, d);  // whitened: R = I
+  const Eigen::VectorXd r = res.r.head(d);
+  return r.dot(S.ldlt().solve(r)) <= ChiSquareQuantile(p, d);
 }
 
 void JointPoseFilter::Report(StepOutput* out) const {

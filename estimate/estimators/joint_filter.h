@@ -27,12 +27,16 @@ struct JointFilterOptions {
   double landmark_gate = 0;
   // m and rad per axis: the initial covariance of a robot whose initial pose has none (known)
   double known_prior_sigma = CostOptions{}.known_prior_sigma;
+  // χ² innovation gate quantile p in (0, 1); 0: off. A row whose innovation r has
+  // rᵀ(H P Hᵀ + I)⁻¹r > χ²_d(p) (whitened: R = I) is left out of the update (docs/estimators.md)
+  double chi2_gate = 0;
 
   // Throws UsageError naming the first bad field; `who` names the estimator.
   void Validate(const char* who) const;
   void VisitFields(FieldVisitor& v) {
     v("landmark_gate", landmark_gate);
     v("known_prior_sigma", known_prior_sigma);
+    v("chi2_gate", chi2_gate);
   }
 };
 
@@ -42,6 +46,7 @@ struct FilterRow {
   CostEdge edge;
   int robot_u = 0;
   int robot_v = 0;
+  RejectedRow id{};  // the row it came from, should a gate reject it
 };
 
 // The whitened cost edge of a measurement z (covariance cov) from robot_u to robot_v, or to the
@@ -57,6 +62,8 @@ class JointPoseFilter {
   void Predict(const StepInput& in);
   // One update with `rows` stacked, linearized at the current estimate.
   void Update(std::span<const FilterRow> rows);
+  // The χ² innovation gate of `row` at the current state and covariance (p = 0: passes).
+  bool InnovationPasses(const FilterRow& row, double p) const;
   bool Has(int robot) const { return index_.count(robot) > 0; }
   SE3 Pose(int robot) const { return x_[static_cast<std::size_t>(index_.at(robot))].ToSE3(); }
   // Every robot's pose and covariance (of ξ in T̂·Exp(ξ)).

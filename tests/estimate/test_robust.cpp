@@ -9,6 +9,8 @@
 
 #include "datasets/sim/simulator.h"
 #include "estimate/estimators/drpgo.h"
+#include "estimate/estimators/ekf.h"
+#include "estimate/estimators/iekf.h"
 #include "estimate/estimators/rpgo.h"
 #include "estimate/solvers/robust.h"
 
@@ -247,6 +249,39 @@ TEST(Chi2Gate, RejectsEveryPlantedRowAtTheFirstStepAndNeedsCovariances) {
   EXPECT_THROW(RunEstimator(drpgo, bare), InputError);
   d.chi2_gate = 1;
   EXPECT_THROW(d.Validate(), UsageError);
+}
+
+// The filters' innovation gate, the same checks: at k = 0 the innovations are exact, so 1 − p of
+// the outlier-free rows fail (the iekf's sequential innovations too), and planted rows all fail.
+TEST(Chi2Gate, FiltersGateOnTheInnovation) {
+  const double p = 0.9;
+  for (bool sequential : {false, true}) {
+    for (MeasurementType type : {MeasurementType::kPose, MeasurementType::kBearing, MeasurementType::kDistance}) {
+      long rows = 0, rejected = 0;
+      for (std::uint64_t seed = 1; seed <= 150; ++seed) {
+        const MeasurementSet set = Simulate(FirstStepOnly(type, 0), seed);
+        rows += static_cast<long>(set.inter_robot.size());
+        IekfOptions io;
+        io.chi2_gate = p;
+        EkfOptions eo;
+        eo.chi2_gate = p;
+        Iekf iekf(io);
+        Ekf ekf(eo);
+        rejected += static_cast<long>(RejectedLines(sequential ? RunEstimator(iekf, set) : RunEstimator(ekf, set)).size());
+      }
+      const double rate = static_cast<double>(rejected) / static_cast<double>(rows);
+      EXPECT_NEAR(rate, 1 - p, 4 * std::sqrt(p * (1 - p) / static_cast<double>(rows)))
+          << (sequential ? "iekf " : "ekf ") << ToString(type);
+    }
+  }
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    const MeasurementSet set = Simulate(FirstStepOnly(MeasurementType::kPose, 0.3), seed);
+    EkfOptions eo;
+    eo.chi2_gate = 0.999;
+    Ekf ekf(eo);
+    const std::set<long> rejected = RejectedLines(RunEstimator(ekf, set));
+    for (long line : OutlierLines(set)) EXPECT_TRUE(rejected.count(line)) << "seed " << seed << " line " << line;
+  }
 }
 
 }  // namespace

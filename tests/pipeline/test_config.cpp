@@ -116,6 +116,8 @@ TEST(Config, ShippedConfigsLoad) {
     EXPECT_EQ(ErrorOf([&] {
                 LoadStudyOptions(e.path()).Validate();
                 for (const EstimatorEntry& est : Estimators()) MakeEstimator(std::string(est.name), e.path());
+                // and a study's labelled configurations (NAME@LABEL) with their sections
+                for (const std::string& name : LoadStudyOptions(e.path()).estimators) MakeEstimator(name, e.path());
               }),
               "")
         << e.path();
