@@ -6,6 +6,7 @@
 #include "estimate/common/error.h"
 #include "estimate/graph/gate.h"
 #include "estimate/graph/linearization.h"
+#include "estimate/graph/noise.h"
 
 namespace mrloc {
 
@@ -17,6 +18,7 @@ void RpgoOptions::Validate() const {
   ValidateLandmarkGate(landmark_gate, "rpgo");
   if (!(known_prior_sigma > 0)) throw UsageError("rpgo: known_prior_sigma must be > 0");
   robust.Validate("rpgo");
+  ValidateChi2Gate(chi2_gate, "rpgo");
   if (robust.Active() && solver == RpgoSolver::kIncremental)
     throw UsageError("rpgo: robust_loss needs solver levenberg_marquardt or gradient_descent, not incremental");
 }
@@ -139,6 +141,54 @@ SolveSummary Rpgo::StepIncremental(std::size_t old_edges, const std::map<int, SE
   return s;
 }
 
+StepRows Rpgo::GateRows(const StepInput& in, const std::map<int, SE3>& warm, std::vector<InterRobotRow>* kept_robot,
+                        std::vector<LandmarkRow>* kept_landmark, std::vector<RejectedRow>* rejected) const {
+  StepRows rows = in.rows;
+  if (options_.chi2_gate <= 0 || (in.rows.inter_robot.empty() && in.rows.landmark.empty())) return rows;
+  // Each robot's predicted covariance: its marginal in the weighted G(k−1) at the estimate,
+  // composed with its odometry (cross-covariances between robots are left out); at k = 0 its prior.
+  CostOptions weighted = options_.Cost();
+  weighted.weighting = Weighting::kCovariance;
+  std::map<int, Mat6> P;
+  if (in.k == 0) {
+    for (const auto& [robot, T] : initial_) {
+      const auto it = initial_cov_.find(robot);
+      P[robot] = it != initial_cov_.end() ? it->second
+                                          : Mat6(Mat6::Identity() * (options_.known_prior_sigma * options_.known_prior_sigma));
+    }
+  } else {
+    P = Covariances(BuildCost(graph_, weighted), in.k - 1);
+    for (const auto& [robot, row] : OdometryRowsOf(in, initial_)) {
+      if (row->cov.size() == 0)
+        throw InputError("rpgo: chi2_gate needs the inter-time rows' covariances, but robot " + std::to_string(robot) +
+                         "'s row at step " + std::to_string(in.k) + " has none (docs/formats.md §2.1)");
+      P[robot] = ComposeCovariance(P[robot], row->T_prev_curr, row->cov);
+    }
+  }
+  auto need_cov = [&](const Covariance& c, long line) {
+    if (c.size() == 0)
+      throw InputError("rpgo: chi2_gate needs a covariance on every row, but the row at step " + std::to_string(in.k) +
+                       " (line " + std::to_string(line) + ") has none (docs/formats.md §2.1)");
+  };
+  for (const InterRobotRow& r : in.rows.inter_robot) {
+    need_cov(r.cov, r.source_line);
+    const Edge e{{r.observer, in.k}, {r.target, in.k}, r.z, EdgeKind::kInterRobot, 0, Vec3::Zero(), r.cov, r.source_line};
+    if (Chi2GatePasses(e, warm.at(r.observer), P.at(r.observer), warm.at(r.target), P.at(r.target), options_.chi2_gate))
+      kept_robot->push_back(r);
+    else rejected->push_back(RejectedRowOf(e, in.k));
+  }
+  for (const LandmarkRow& r : in.rows.landmark) {
+    need_cov(r.cov, r.source_line);
+    const Edge e{{r.observer, in.k}, kGroundedNode, r.z, EdgeKind::kLandmark, r.landmark, r.p_0l, r.cov, r.source_line};
+    if (Chi2GatePasses(e, warm.at(r.observer), P.at(r.observer), KnownFrame(e), Mat6::Zero(), options_.chi2_gate))
+      kept_landmark->push_back(r);
+    else rejected->push_back(RejectedRowOf(e, in.k));
+  }
+  rows.inter_robot = *kept_robot;
+  rows.landmark = *kept_landmark;
+  return rows;
+}
+
 StepOutput Rpgo::Step(const StepInput& in) {
   MRLOC_CHECK(in.k == graph_.step() + 1, "step " << in.k << " out of order");
   // Warm start: the previous solution, and dead reckoning from it for the new nodes.
@@ -150,8 +200,11 @@ StepOutput Rpgo::Step(const StepInput& in) {
   StepOutput out;
   const std::size_t old_nodes = graph_.nodes().size();
   const std::size_t old_edges = graph_.edges().size();
+  std::vector<InterRobotRow> kept_robot;
+  std::vector<LandmarkRow> kept_landmark;
+  const StepRows rows = GateRows(in, warm, &kept_robot, &kept_landmark, &out.rejected);
   out.landmarks_gated = GrowGatedGraph(
-      initial_, in.rows, [&](int robot) -> const SE3& { return warm.at(robot); }, options_.landmark_gate, &graph_,
+      initial_, rows, [&](int robot) -> const SE3& { return warm.at(robot); }, options_.landmark_gate, &graph_,
       initial_cov_);
   values_.resize(graph_.nodes().size());
   for (std::size_t u = old_nodes; u < graph_.nodes().size(); ++u) {
@@ -172,11 +225,11 @@ StepOutput Rpgo::Step(const StepInput& in) {
     out.solves.push_back(SolveCost(cost, &values_, options_, graph_.edges(), &robust));
     for (std::size_t e = old_edges; e < graph_.edges().size(); ++e)
       if (robust.rejected[e] && graph_.edges()[e].kind != EdgeKind::kInterTime) out.rejected.push_back(RejectedRowOf(graph_.edges()[e], in.k));
-    std::sort(out.rejected.begin(), out.rejected.end());
     if (options_.weighting == Weighting::kCovariance) {
       out.cov = Covariances({WeightedCost(cost.cost, robust.weights), cost.variable}, in.k);
     }
   }
+  std::sort(out.rejected.begin(), out.rejected.end());
   for (const auto& [robot, T] : initial_) {
     out.T_0i[robot] = values_[graph_.IndexOf({robot, in.k})];
   }

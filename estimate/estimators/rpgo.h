@@ -59,6 +59,11 @@ struct RpgoOptions {
   // m and rad per axis: covariance weighting's prior on a robot whose initial pose has no
   // covariance (known, Assumption 1)
   double known_prior_sigma = CostOptions{}.known_prior_sigma;
+  // χ² gate quantile p in (0, 1); 0: off (the paper). Step k's inter-robot and landmark rows are
+  // left out when their Mahalanobis distance at the warm start exceeds χ²_d(p) (graph/gate.h),
+  // with each robot's marginal covariance in G(k−1) under covariance weighting, propagated by its
+  // odometry. Needs every row's covariance
+  double chi2_gate = 0;
   // outlier rejection: a robust loss on the inter-robot and landmark edges of G(k), re-decided at
   // every step (solvers/robust.h); none by default, the papers' cost. Not with solver: incremental
   RobustOptions robust;
@@ -79,6 +84,7 @@ struct RpgoOptions {
     v("weighting", weighting);
     v("bearing_residual", bearing_residual);
     v("known_prior_sigma", known_prior_sigma);
+    v("chi2_gate", chi2_gate);
     robust.VisitFields(v);
   }
   CostOptions Cost() const { return {weighting, bearing_residual, known_prior_sigma}; }
@@ -109,6 +115,10 @@ class Rpgo final : public RegisteredEstimator<Rpgo> {
  private:
   // Each robot's marginal covariance at step k in the cost of G(k) (linearization.h).
   std::map<int, Mat6> Covariances(const GraphCost& cost, int k) const;
+  // The rows of `rows` that pass the χ² gate at the warm start (chi2_gate); the others are
+  // appended to *rejected.
+  StepRows GateRows(const StepInput& in, const std::map<int, SE3>& warm, std::vector<InterRobotRow>* kept_robot,
+                    std::vector<LandmarkRow>* kept_landmark, std::vector<RejectedRow>* rejected) const;
   // Step k with solver: incremental, after the graph has grown (values_ follow the chain).
   SolveSummary StepIncremental(std::size_t old_edges, const std::map<int, SE3>& warm, StepOutput* out);
   RpgoOptions options_;

@@ -223,14 +223,46 @@ TEST(Chi2Gate, FalseRejectionRateIsOneMinusTheQuantile) {
       DrpgoOptions d;
       d.chi2_gate = p;
       Drpgo drpgo(d);
+      RpgoOptions ro;
+      ro.chi2_gate = p;
+      Rpgo rpgo(ro);
       const MeasurementSet set = Simulate(o, seed);
       rows += static_cast<long>(set.inter_robot.size());
-      rejected += static_cast<long>(RejectedLines(RunEstimator(drpgo, set)).size());
+      const std::set<long> a = RejectedLines(RunEstimator(drpgo, set));
+      EXPECT_EQ(a, RejectedLines(RunEstimator(rpgo, set)));  // rpgo's warm start is the prior at k = 0
+      rejected += static_cast<long>(a.size());
     }
     const double rate = static_cast<double>(rejected) / static_cast<double>(rows);
     const double sd = std::sqrt(p * (1 - p) / static_cast<double>(rows));
     EXPECT_NEAR(rate, 1 - p, 4 * sd) << ToString(type) << ": " << rejected << " of " << rows;
   }
+}
+
+// Over a run, rpgo gates at its warm start with the marginal covariance of G(k − 1): on
+// outlier-free data it rejects about 1 − p of the rows, and with outliers it keeps the inliers.
+TEST(Chi2Gate, RpgoGatesAtTheWarmStartOverARun) {
+  long rows = 0, rejected = 0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const MeasurementSet set = Simulate(Contaminated(0), seed);
+    RpgoOptions ro;
+    ro.chi2_gate = 0.95;
+    Rpgo rpgo(ro);
+    rows += static_cast<long>(set.inter_robot.size());
+    rejected += static_cast<long>(RejectedLines(RunEstimator(rpgo, set)).size());
+  }
+  const double rate = static_cast<double>(rejected) / static_cast<double>(rows);
+  EXPECT_LT(rate, 0.05 + 4 * std::sqrt(0.05 * 0.95 / static_cast<double>(rows))) << rejected << " of " << rows;
+  EXPECT_GT(rate, 0.0);
+  const MeasurementSet bad = Simulate(Contaminated(0.3), 2);
+  RpgoOptions ro;
+  ro.chi2_gate = 0.999;
+  Rpgo rpgo(ro);
+  const std::set<long> r = RejectedLines(RunEstimator(rpgo, bad));
+  const std::set<long> planted = OutlierLines(bad);
+  long caught = 0;
+  for (long line : r) caught += planted.count(line);
+  EXPECT_GE(caught, static_cast<long>(planted.size()) * 9 / 10) << caught << " of " << planted.size();
+  EXPECT_LE(static_cast<long>(r.size()) - caught, 2);  // false rejections
 }
 
 TEST(Chi2Gate, RejectsEveryPlantedRowAtTheFirstStepAndNeedsCovariances) {
