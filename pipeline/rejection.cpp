@@ -48,7 +48,7 @@ std::string RejectionCsv(const RunResult& result, const MeasurementSet& set) {
   for (const auto& [key, e] : rows) {
     w.Str(key.landmark ? "inter_landmark" : "inter_robot").Int(key.line).Int(e.k).Int(e.observer).Int(e.target);
     w.Str(ToString(e.type)).Int(e.rejected ? 1 : 0);
-    if (set.outliers && !key.landmark) w.Int(e.outlier ? 1 : 0);
+    if (set.outliers) w.Int(e.outlier ? 1 : 0);  // landmark rows are never planted
     else w.Empty();
     w.End();
   }
@@ -79,7 +79,7 @@ void AddRejectionFile(const std::filesystem::path& path, RejectionTotals* t) {
   bool truth = true;
   while (r.Next()) {
     const bool rejected = r.Int(6) != 0;
-    if (r.Str(0) == "inter_robot" && r.Empty(7)) truth = false;
+    if (r.Empty(7)) truth = false;  // no outliers.csv behind this run
     const bool outlier = !r.Empty(7) && r.Int(7) != 0;
     t->rejected += rejected;
     t->outliers += outlier;

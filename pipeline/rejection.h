@@ -2,7 +2,8 @@
 // planted outliers of a simulated set (outliers.csv) where it has them.
 //   OUT.rejected.csv   file,line,k,observer,target,type,rejected,outlier: one line per row that was
 //                      rejected or is a planted outlier (file: inter_robot or inter_landmark;
-//                      rejected 0/1; outlier 0/1, empty where the set has no outliers.csv)
+//                      rejected 0/1; outlier 0/1, 0 for landmark rows, empty where the set has no
+//                      outliers.csv)
 //   rejection.csv      (batch) variant,estimator,trials,rejected,outliers,true_rejections,
 //                      precision,recall: totals over the trials, precision = true/rejected and
 //                      recall = true/outliers (empty when undefined)
