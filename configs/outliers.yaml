@@ -1,7 +1,7 @@
 # Outlier breakdown (issue: outlier rejection without ground truth): 5 robots with pose
 # measurements, a fraction of them replaced by gross errors (outliers.h: a wrong robot, the other
 # IPPE branch or reversed direction, a uniform value), and every estimator with no rejection, the
-# χ² gate, Huber, Cauchy and GNC-TLS. The breakdown rate of a method is the first rate at which
+# χ² gate, PCM (rpgo), Huber, Cauchy and GNC-TLS. The breakdown rate of a method is the first rate at which
 # its final error exceeds twice its outlier-free error (docs/reproduction.md).
 study:
   title: "Outliers: breakdown by rate, 5 robots, pose"  # plot and table title
@@ -10,7 +10,7 @@ study:
   values: [0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9]  # (issue)
   seed: 17                        # master seed; trial t uses TrialSeed(seed, t) (mrloc)
   # dead reckoning, then each estimator plain (the papers' cost) and with each robust loss
-  estimators: [dr, rpgo, rpgo@gate, rpgo@huber, rpgo@cauchy, rpgo@gnc, drpgo, drpgo@gate, drpgo@huber, drpgo@cauchy, drpgo@gnc]
+  estimators: [dr, rpgo, rpgo@gate, rpgo@pcm, rpgo@huber, rpgo@cauchy, rpgo@gnc, drpgo, drpgo@gate, drpgo@huber, drpgo@cauchy, drpgo@gnc]
   variants: [as-is]               # the simulated rows as they are
   robot: 0                        # the whole team (RMS over robots)
   table_steps: [0, 10, 20, 30, 40]  # steps tabulated in summary.md (mrloc)
@@ -46,6 +46,8 @@ drpgo:
 # Labelled configurations (docs/formats.md §8): section NAME, then NAME@LABEL over it.
 rpgo@gate:
   chi2_gate: 0.999                # χ² gate at the warm start, marginal covariances of G(k−1) (rpgo.h)
+rpgo@pcm:
+  pcm: 0.999                      # PCM: each pair's maximum set of consistent pose rows (graph/pcm.h)
 rpgo@huber:
   robust_loss: huber              # Huber on inter-robot edges, c̄ = robust_scale (solvers/robust.h)
   robust_scale: 0.1               # m and rad: unit weights, so c̄ is on ‖r‖ (mrloc)

@@ -20,6 +20,7 @@ add_library(mrloc_estimate
   graph/measurement.cpp
   graph/measurement_set.cpp
   graph/noise.cpp
+  graph/pcm.cpp
   graph/project.cpp
   graph/variant.cpp
   lie/se3.cpp

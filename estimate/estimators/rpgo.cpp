@@ -19,6 +19,10 @@ void RpgoOptions::Validate() const {
   if (!(known_prior_sigma > 0)) throw UsageError("rpgo: known_prior_sigma must be > 0");
   robust.Validate("rpgo");
   ValidateChi2Gate(chi2_gate, "rpgo");
+  if (!(pcm == 0 || (pcm > 0 && pcm < 1))) throw UsageError("rpgo: pcm must be 0 (off) or in (0, 1)");
+  if (pcm_exact_max < 0) throw UsageError("rpgo: pcm_exact_max must be >= 0");
+  if (pcm > 0 && solver == RpgoSolver::kIncremental)
+    throw UsageError("rpgo: pcm needs solver levenberg_marquardt or gradient_descent, not incremental");
   if (robust.Active() && solver == RpgoSolver::kIncremental)
     throw UsageError("rpgo: robust_loss needs solver levenberg_marquardt or gradient_descent, not incremental");
 }
@@ -110,6 +114,8 @@ void Rpgo::Reset(const Priors& priors) {
   graph_ = MeasurementGraph();
   values_.clear();
   chain_ = IncrementalChain(static_cast<int>(std::max<std::size_t>(initial_.size(), 1)));
+  pcm_.reset();
+  if (options_.pcm > 0) pcm_.emplace(options_.pcm, options_.pcm_exact_max);
 }
 
 SolveSummary Rpgo::StepIncremental(std::size_t old_edges, const std::map<int, SE3>& warm, StepOutput* out) {
@@ -216,7 +222,24 @@ StepOutput Rpgo::Step(const StepInput& in) {
     for (const auto& [robot, T] : initial_) out.T_0i[robot] = values_[graph_.IndexOf({robot, in.k})];
     return out;
   }
-  const GraphCost cost = BuildCost(graph_, options_.Cost());  // once: the solve and the covariances
+  GraphCost cost = BuildCost(graph_, options_.Cost());  // once: the solve and the covariances
+  if (pcm_) {
+    // PCM (graph/pcm.h): the pose rows outside their pair's maximum consistent set are left out
+    // of this solve; a later step may take them back.
+    pcm_->AddStep(in.k, OdometryRowsOf(in, initial_), in.rows.inter_robot);
+    // Their residuals are scaled by 0, not dropped, so that the edges stay aligned with the graph's
+    // (a robust loss then sees them as zero residuals).
+    std::vector<CostEdge> edges = cost.cost.edges();
+    for (std::size_t e = 0; e < graph_.edges().size(); ++e) {
+      const Edge& edge = graph_.edges()[e];
+      if (edge.kind != EdgeKind::kInterRobot || !pcm_->Outliers().count(edge.line)) continue;
+      EdgeResidual r;
+      EvaluateEdge(edges[e], SE3::Identity(), SE3::Identity(), false, &r);  // for its dimension
+      edges[e].whiten = Covariance::Zero(r.dim, r.dim);
+      if (e >= old_edges) out.rejected.push_back(RejectedRowOf(edge, in.k));
+    }
+    cost.cost = PoseGraphCost(cost.cost.num_nodes(), std::move(edges));
+  }
   if (!options_.robust.Active()) {
     out.solves.push_back(SolveCost(cost, &values_, options_));
   } else {

@@ -17,10 +17,12 @@
 // on the same ‖grad f‖ ≤ ε, or when no step from the linearization point exceeds the threshold.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "estimate/estimator.h"
 #include "estimate/graph/graph.h"
+#include "estimate/graph/pcm.h"
 #include "estimate/solvers/gradient_descent.h"
 #include "estimate/solvers/incremental_chain.h"
 #include "estimate/solvers/levenberg_marquardt.h"
@@ -38,6 +40,7 @@ struct RpgoOptions {
   RpgoSolver solver = RpgoSolver::kLevenbergMarquardt;
   double epsilon = 1e-9;        // stop when ‖grad f‖ ≤ ε, for every solver
   int max_iterations = 0;       // 0: the solver's default (LM 200, GD 100000, incremental 50)
+  int pcm_exact_max = 40;  // PCM: exact maximum clique up to this many rows per pair, greedy above
   double alpha = GradientDescentOptions{}.alpha;                 // gradient descent: Armijo α
   double beta = GradientDescentOptions{}.beta;                   // gradient descent: Armijo β
   double sigma = GradientDescentOptions{}.sigma;                 // gradient descent: Armijo σ
@@ -64,6 +67,10 @@ struct RpgoOptions {
   // with each robot's marginal covariance in G(k−1) under covariance weighting, propagated by its
   // odometry. Needs every row's covariance
   double chi2_gate = 0;
+  // PCM's χ² quantile p in (0, 1); 0: off. Pose rows outside their robot pair's maximum set of
+  // pairwise consistent rows are left out of G(k), re-decided every step (graph/pcm.h). Needs
+  // the pose and inter-time rows' covariances; a robust loss then acts on the rows PCM kept
+  double pcm = 0;
   // outlier rejection: a robust loss on the inter-robot and landmark edges of G(k), re-decided at
   // every step (solvers/robust.h); none by default, the papers' cost. Not with solver: incremental
   RobustOptions robust;
@@ -85,6 +92,8 @@ struct RpgoOptions {
     v("bearing_residual", bearing_residual);
     v("known_prior_sigma", known_prior_sigma);
     v("chi2_gate", chi2_gate);
+    v("pcm", pcm);
+    v("pcm_exact_max", pcm_exact_max);
     robust.VisitFields(v);
   }
   CostOptions Cost() const { return {weighting, bearing_residual, known_prior_sigma}; }
@@ -127,6 +136,7 @@ class Rpgo final : public RegisteredEstimator<Rpgo> {
   MeasurementGraph graph_;
   std::vector<SE3> values_;  // aligned with graph_.nodes(); the grounded node stays Identity
   IncrementalChain chain_{1};  // solver: incremental; variable v is node v + 1
+  std::optional<PairwiseConsistency> pcm_;  // pcm > 0
 };
 
 // Solves a measurement graph with the chosen solver and robust loss, values aligned with

@@ -1,0 +1,139 @@
+// Pairwise consistency maximization (estimate/graph/pcm.h): the maximum clique against brute force,
+// the loop statistic's distribution on outlier-free data, and rpgo with PCM against the planted rows.
+#include <gtest/gtest.h>
+
+#include <random>
+#include <set>
+
+#include "datasets/sim/simulator.h"
+#include "estimate/common/chi_square.h"
+#include "estimate/estimators/rpgo.h"
+#include "estimate/graph/pcm.h"
+
+namespace mrloc {
+namespace {
+
+bool IsClique(const std::vector<std::vector<char>>& adj, const std::vector<int>& c) {
+  for (std::size_t i = 0; i < c.size(); ++i)
+    for (std::size_t j = i + 1; j < c.size(); ++j)
+      if (!adj[c[i]][c[j]]) return false;
+  return true;
+}
+
+TEST(Pcm, MaximumCliqueIsTheLargestByBruteForce) {
+  std::mt19937_64 rng(5);
+  for (int trial = 0; trial < 300; ++trial) {
+    const int n = 1 + trial % 13;
+    const double density = 0.2 + 0.6 * (trial % 7) / 6.0;
+    std::bernoulli_distribution edge(density);
+    std::vector<std::vector<char>> adj(n, std::vector<char>(n, 0));
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j) adj[i][j] = adj[j][i] = edge(rng);
+    int best = 0;
+    for (int mask = 1; mask < (1 << n); ++mask) {
+      std::vector<int> c;
+      for (int v = 0; v < n; ++v)
+        if (mask >> v & 1) c.push_back(v);
+      if (static_cast<int>(c.size()) > best && IsClique(adj, c)) best = static_cast<int>(c.size());
+    }
+    const std::vector<int> exact = MaximumClique(adj, 64);
+    EXPECT_TRUE(IsClique(adj, exact));
+    EXPECT_EQ(static_cast<int>(exact.size()), best) << "n " << n;
+    // The greedy heuristic (exact_max 0) returns a clique, never larger than the maximum.
+    const std::vector<int> greedy = MaximumClique(adj, 0);
+    EXPECT_TRUE(IsClique(adj, greedy));
+    EXPECT_LE(greedy.size(), exact.size());
+    EXPECT_GE(greedy.size(), 1u);
+  }
+}
+
+SimOptions PoseSet(double fraction, OutlierKind kind = OutlierKind::kUniform) {
+  SimOptions o;
+  o.robots = 4;
+  o.steps = 25;
+  o.outlier_fraction = fraction;
+  o.outlier_kind = kind;
+  return o;
+}
+
+// Every step of `s`, in order.
+void FeedAllSteps(const MeasurementSet& s, PairwiseConsistency* pcm) {
+  const auto steps = s.RowsByStep();
+  for (int k = 0; k < static_cast<int>(steps.size()); ++k) {
+    std::map<int, const InterTimeRow*> odo;
+    for (const InterTimeRow& r : steps[k].inter_time) odo[r.robot] = &r;
+    pcm->AddStep(k, odo, steps[k].inter_robot);
+  }
+}
+
+// On outlier-free Gaussian data the loop statistic of two rows is χ²_6 to first order: about
+// 1 − p of the pairs exceed the p-quantile.
+TEST(Pcm, LoopStatisticIsChiSquareOnInliers) {
+  long pairs = 0, above = 0;
+  const double threshold = ChiSquareQuantile(0.9, 6);
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    const MeasurementSet s = Simulate(PoseSet(0), seed);
+    PairwiseConsistency pcm(0.9, 40);
+    FeedAllSteps(s, &pcm);
+    for (std::size_t i = 0; i < s.inter_robot.size(); ++i) {
+      for (std::size_t j = i + 1; j < s.inter_robot.size(); ++j) {
+        const InterRobotRow &a = s.inter_robot[i], &b = s.inter_robot[j];
+        if (std::minmax(a.observer, a.target) != std::minmax(b.observer, b.target)) continue;
+        ++pairs;
+        above += pcm.LoopDistanceSquared(a, b) > threshold;
+      }
+    }
+  }
+  ASSERT_GT(pairs, 1000);
+  const double rate = static_cast<double>(above) / static_cast<double>(pairs);
+  EXPECT_GT(rate, 0.05) << above << " of " << pairs;
+  EXPECT_LT(rate, 0.15) << above << " of " << pairs;
+}
+
+// With 30 % planted uniform outliers (no two of them agree), PCM's final sets leave out exactly the
+// planted rows, and rpgo with PCM ends where rpgo on the inliers does. (Flipped rows of one pair
+// at nearby steps do agree with each other, and can outnumber the pair's inliers: PCM keeps
+// the largest consistent set, not the true one; docs/estimators.md.)
+TEST(Pcm, FinalSetsAreThePlantedInliersAndRpgoEndsAtLeastSquaresOnThem) {
+  for (std::uint64_t seed : {1, 2}) {
+    const MeasurementSet s = Simulate(PoseSet(0.3), seed);
+    std::set<long> planted;
+    for (const OutlierRow& o : *s.outliers) planted.insert(o.line);
+    PairwiseConsistency pcm(0.999, 40);
+    FeedAllSteps(s, &pcm);
+    EXPECT_EQ(pcm.Outliers(), planted) << "seed " << seed;
+
+    RpgoOptions o;
+    o.pcm = 0.999;
+    Rpgo with(o), plain;
+    MeasurementSet clean = s;
+    clean.inter_robot.clear();
+    for (const InterRobotRow& r : s.inter_robot)
+      if (!planted.count(r.source_line)) clean.inter_robot.push_back(r);
+    const RunResult a = RunEstimator(with, s), b = RunEstimator(plain, clean);
+    const int K = s.LastStep();
+    for (int robot = 1; robot <= 4; ++robot) {
+      const SE3& x = a.estimates.at({robot, K});
+      const SE3& y = b.estimates.at({robot, K});
+      EXPECT_LT((x.translation() - y.translation()).norm(), 1e-6) << "seed " << seed << " robot " << robot;
+    }
+  }
+}
+
+TEST(Pcm, OptionsAndCovariancesAreChecked) {
+  RpgoOptions o;
+  o.pcm = 1;
+  EXPECT_THROW(o.Validate(), UsageError);
+  o.pcm = 0.99;
+  o.solver = RpgoSolver::kIncremental;
+  EXPECT_THROW(o.Validate(), UsageError);
+  MeasurementSet s = Simulate(PoseSet(0), 1);
+  for (InterRobotRow& r : s.inter_robot) r.cov = Covariance();
+  RpgoOptions p;
+  p.pcm = 0.99;
+  Rpgo rpgo(p);
+  EXPECT_THROW(RunEstimator(rpgo, s), InputError);
+}
+
+}  // namespace
+}  // namespace mrloc
