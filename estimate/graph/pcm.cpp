@@ -62,9 +62,13 @@ std::vector<int> MaximumClique(const std::vector<std::vector<char>>& adj, int ex
 
 PairwiseConsistency::Chain PairwiseConsistency::Odometry(int robot, int from_k, int to_k) const {
   Chain c;
-  const auto& rows = odometry_.at(robot);
+  if (to_k <= from_k) return c;  // two rows of one step: no motion between them
+  const auto robot_rows = odometry_.find(robot);
+  MRLOC_CHECK(robot_rows != odometry_.end(), "no odometry of robot " << robot);
   for (int k = from_k + 1; k <= to_k; ++k) {
-    const Chain& u = rows.at(k);
+    const auto it = robot_rows->second.find(k);
+    MRLOC_CHECK(it != robot_rows->second.end(), "no odometry of robot " << robot << " at step " << k);
+    const Chain& u = it->second;
     c.P = ComposeCovariance(c.P, u.O, u.P);
     c.O = c.O * u.O;
   }

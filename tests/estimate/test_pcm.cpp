@@ -9,6 +9,7 @@
 #include "estimate/common/chi_square.h"
 #include "estimate/estimators/rpgo.h"
 #include "estimate/graph/pcm.h"
+#include "datasets/sim/outliers.h"
 
 namespace mrloc {
 namespace {
@@ -118,6 +119,22 @@ TEST(Pcm, FinalSetsAreThePlantedInliersAndRpgoEndsAtLeastSquaresOnThem) {
       EXPECT_LT((x.translation() - y.translation()).norm(), 1e-6) << "seed " << seed << " robot " << robot;
     }
   }
+}
+
+// Two rows of one pair in one step (a second sensor, or a row attributed to the wrong robot) close
+// a loop without motion: E = z_q⁻¹ z_p, even at k = 0, before any odometry.
+TEST(Pcm, RowsOfOneStepCompareDirectly) {
+  const MeasurementSet s = Simulate(PoseSet(0), 1);
+  ASSERT_FALSE(s.inter_robot.empty());
+  InterRobotRow a = s.inter_robot.front(), b = a, c = a;
+  b.source_line = 1000;
+  std::get<PoseMeasurement>(c.z).T_ij = FlipPose(std::get<PoseMeasurement>(a.z).T_ij);
+  c.source_line = 1001;
+  PairwiseConsistency pcm(0.999, 40);
+  pcm.AddStep(a.k, {}, std::vector<InterRobotRow>{a, b, c});
+  EXPECT_NEAR(pcm.LoopDistanceSquared(a, b), 0, 1e-12);
+  EXPECT_GT(pcm.LoopDistanceSquared(a, c), 1e3);
+  EXPECT_EQ(pcm.Outliers(), std::set<long>{1001});
 }
 
 TEST(Pcm, OptionsAndCovariancesAreChecked) {
