@@ -83,6 +83,25 @@ TEST(Rejection, BatchReportsPrecisionAndRecallAgainstThePlantedRows) {
   EXPECT_NE(test::ReadText(tmp / "b" / "summary.md").find("| as-is | drpgo@gnc | 2 |"), std::string::npos);
 }
 
+// A two-value outlier sweep end to end: final.csv has every (value, estimator) with the rejection
+// totals of that value's batch, and summary.md the breakdown table.
+TEST(SweepTable, ReproduceWritesTheFinalStepAgainstTheSweep) {
+  test::TempDir tmp;
+  test::WriteText(tmp / "s.yaml",
+                  "study:\n  title: t\n  trials: 2\n  sweep: outlier_fraction\n  values: [0, 0.3]\n"
+                  "  estimators: [drpgo, drpgo@gnc]\n  robot: 0\n  metrics: [rms]\n  bootstrap: 20\n  crlb: false\n"
+                  "simulate:\n  robots: 4\n  steps: 10\ndrpgo@gnc:\n  robust_loss: gnc_tls\n");
+  const auto r = test::RunMrloc("reproduce " + (tmp / "s.yaml").string() + " --out " + (tmp / "o").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string csv = test::ReadText(tmp / "o" / "final.csv");
+  EXPECT_EQ(csv.rfind("outlier_fraction,variant,estimator,rms,rms_lo,rms_hi,rejected,outliers,precision,recall\n", 0), 0u) << csv;
+  EXPECT_NE(csv.find("\n0,as-is,drpgo,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\n0.3,as-is,drpgo,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",1.000,1.000\n"), std::string::npos) << csv;  // drpgo@gnc at 0.3
+  EXPECT_TRUE(std::filesystem::exists(tmp / "o" / "final.png"));
+  EXPECT_NE(test::ReadText(tmp / "o" / "summary.md").find("| drpgo@gnc | "), std::string::npos);
+}
+
 TEST(SweepTable, BreakdownIsTheFirstValueAboveTwiceTheFirstError) {
   auto pt = [](std::string v, double rms) { return FinalPoint{v, "as-is", "x", rms, rms, rms, "", "", "", ""}; };
   EXPECT_EQ(BreakdownValue({pt("0", 1.0), pt("0.1", 1.5), pt("0.2", 2.0), pt("0.3", 2.5), pt("0.4", 9)}), "0.3");
