@@ -42,18 +42,14 @@ fs::path RunPath(const BatchRequest& r, const Run& run) {
   return r.out / "runs" / r.trials[run.trial].filename() / run.variant / (run.estimator + ".csv");
 }
 
-// Beside a distributed run's estimates: what each robot computed and sent (pipeline/counts.h).
+// Beside a run's estimates: ESTIMATOR.counts.csv, what each robot of a distributed run computed
+// and sent (counts.h); ESTIMATOR.rejected.csv, when the run rejected rows or the set has planted
+// outliers (rejection.h).
 fs::path CountsPath(const BatchRequest& r, const Run& run) {
-  fs::path p = RunPath(r, run);
-  p.replace_extension(".counts.csv");
-  return p;
+  return fs::path(RunPath(r, run)).replace_extension(".counts.csv");
 }
-
-// Beside a run's estimates when it rejected rows or the set has planted outliers (rejection.h).
 fs::path RejectedPath(const BatchRequest& r, const Run& run) {
-  fs::path p = RunPath(r, run);
-  p.replace_extension(".rejected.csv");
-  return p;
+  return fs::path(RunPath(r, run)).replace_extension(".rejected.csv");
 }
 
 MeasurementSet Variant(const fs::path& dir, const std::string& variant) {
@@ -166,7 +162,7 @@ std::string AggregateBatch(const BatchRequest& request) {
           const fs::path c = CountsPath(request, {t, v, e});
           if (fs::exists(c, ec)) l.counts = ReadCountsCsv(c);
           const fs::path rj = RejectedPath(request, {t, v, e});
-          if (fs::exists(rj, ec)) AddRejectionFile(rj, &l.rejection.emplace());
+          if (fs::exists(rj, ec)) l.rejection = ReadRejectionFile(rj);
           l.truth = ReadPoseTable(request.trials[t] / "truth.csv");
           l.est = ReadPoseTable(p, &l.cov);
           l.errors = ComputeErrors(l.truth, l.est);
@@ -176,14 +172,7 @@ std::string AggregateBatch(const BatchRequest& request) {
           const Loaded& l = chunk[i];
           if (!l.done) continue;
           if (l.counts) counted.push_back(*l.counts);
-          if (l.rejection) {
-            RejectionTotals& t = rejected.totals;
-            t.has_truth = (t.trials == 0 || t.has_truth) && l.rejection->has_truth;
-            t.rejected += l.rejection->rejected;
-            t.outliers += l.rejection->outliers;
-            t.true_rejections += l.rejection->true_rejections;
-            ++t.trials;
-          }
+          if (l.rejection) rejected.totals += *l.rejection;
           stats.AddTrial(first + i, l.errors);
           nees.AddTrial(l.truth, l.est, l.cov);
           for (const auto& [robot, s] : PerRobotErrors(l.errors)) per_robot[{v + "/" + e, robot}].push_back(s);

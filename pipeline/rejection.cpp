@@ -74,50 +74,77 @@ std::string RejectedCountsYaml(const RunResult& result, const std::string& inden
   return y;
 }
 
-void AddRejectionFile(const std::filesystem::path& path, RejectionTotals* t) {
+RejectionTotals& RejectionTotals::operator+=(const RejectionTotals& o) {
+  has_truth = (trials == 0 || has_truth) && (o.trials == 0 || o.has_truth);
+  rejected += o.rejected;
+  outliers += o.outliers;
+  true_rejections += o.true_rejections;
+  trials += o.trials;
+  return *this;
+}
+
+RejectionTotals ReadRejectionFile(const std::filesystem::path& path) {
   CsvReader r(path, kRejectedHeader);
-  bool truth = true;
+  RejectionTotals t;
+  t.trials = 1;
+  t.has_truth = true;
   while (r.Next()) {
     const bool rejected = r.Int(6) != 0;
-    if (r.Empty(7)) truth = false;  // no outliers.csv behind this run
+    if (r.Empty(7)) t.has_truth = false;  // no outliers.csv behind this run
     const bool outlier = !r.Empty(7) && r.Int(7) != 0;
-    t->rejected += rejected;
-    t->outliers += outlier;
-    t->true_rejections += rejected && outlier;
+    t.rejected += rejected;
+    t.outliers += outlier;
+    t.true_rejections += rejected && outlier;
   }
-  t->has_truth = (t->trials == 0 || t->has_truth) && truth;
-  ++t->trials;
+  return t;
 }
 
 namespace {
+
+const std::vector<std::string_view> kSummaryHeader = {"variant",  "estimator",       "trials",    "rejected",
+                                                      "outliers", "true_rejections", "precision", "recall"};
 
 std::string Ratio(long num, long den) { return den > 0 ? FormatFixed(static_cast<double>(num) / static_cast<double>(den), 3) : ""; }
 
 }  // namespace
 
+RejectionCells CellsOf(const RejectionTotals& t) {
+  if (!t.has_truth) return {std::to_string(t.rejected), "", "", ""};
+  return {std::to_string(t.rejected), std::to_string(t.outliers), Ratio(t.true_rejections, t.rejected),
+          Ratio(t.true_rejections, t.outliers)};
+}
+
 std::string RejectionSummaryCsv(const std::vector<RejectionGroup>& groups) {
-  std::string out = "variant,estimator,trials,rejected,outliers,true_rejections,precision,recall\n";
+  std::string out = CsvHeaderLine(kSummaryHeader);
   for (const RejectionGroup& g : groups) {
-    const RejectionTotals& t = g.totals;
-    out += g.variant + "," + g.estimator + "," + std::to_string(t.trials) + "," + std::to_string(t.rejected) + ",";
-    if (t.has_truth) {
-      out += std::to_string(t.outliers) + "," + std::to_string(t.true_rejections) + "," +
-             Ratio(t.true_rejections, t.rejected) + "," + Ratio(t.true_rejections, t.outliers) + "\n";
-    } else {
-      out += ",,,\n";
-    }
+    const RejectionCells c = CellsOf(g.totals);
+    out += g.variant + "," + g.estimator + "," + std::to_string(g.totals.trials) + "," + c.rejected + "," + c.outliers +
+           "," + (g.totals.has_truth ? std::to_string(g.totals.true_rejections) : "") + "," + c.precision + "," +
+           c.recall + "\n";
   }
   return out;
+}
+
+std::vector<RejectionGroup> ReadRejectionSummary(const std::filesystem::path& path) {
+  CsvReader r(path, kSummaryHeader);
+  std::vector<RejectionGroup> groups;
+  while (r.Next()) {
+    RejectionTotals t;
+    t.trials = r.Int(2);
+    t.rejected = r.Int(3);
+    t.has_truth = !r.Empty(4);
+    if (t.has_truth) t.outliers = r.Int(4), t.true_rejections = r.Int(5);
+    groups.push_back({std::string(r.Str(0)), std::string(r.Str(1)), t});
+  }
+  return groups;
 }
 
 std::string RejectionSummaryMarkdown(const std::vector<RejectionGroup>& groups) {
   std::string md = "| variant | estimator | trials | rejected | outliers | precision | recall |\n| --- | --- | --- | --- | --- | --- | --- |\n";
   for (const RejectionGroup& g : groups) {
-    const RejectionTotals& t = g.totals;
-    md += "| " + g.variant + " | " + g.estimator + " | " + std::to_string(t.trials) + " | " + std::to_string(t.rejected) +
-          " | " + (t.has_truth ? std::to_string(t.outliers) : "") + " | " +
-          (t.has_truth ? Ratio(t.true_rejections, t.rejected) : "") + " | " +
-          (t.has_truth ? Ratio(t.true_rejections, t.outliers) : "") + " |\n";
+    const RejectionCells c = CellsOf(g.totals);
+    md += "| " + g.variant + " | " + g.estimator + " | " + std::to_string(g.totals.trials) + " | " + c.rejected + " | " +
+          c.outliers + " | " + c.precision + " | " + c.recall + " |\n";
   }
   return md;
 }

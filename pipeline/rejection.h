@@ -30,15 +30,25 @@ struct RejectionTotals {
   long rejected = 0, outliers = 0, true_rejections = 0;
   bool has_truth = false;  // every trial's file had outlier truth
   long trials = 0;
+  // Sums; the truth holds only if it held for both.
+  RejectionTotals& operator+=(const RejectionTotals& other);
 };
-// Adds one OUT.rejected.csv to *totals.
-void AddRejectionFile(const std::filesystem::path& path, RejectionTotals* totals);
+// One OUT.rejected.csv as totals of one trial.
+RejectionTotals ReadRejectionFile(const std::filesystem::path& path);
+
+// The cells rejection.csv shows for totals: rejected, outliers, precision, recall (the last three
+// empty without truth, a ratio empty where undefined).
+struct RejectionCells {
+  std::string rejected, outliers, precision, recall;
+};
+RejectionCells CellsOf(const RejectionTotals& t);
 
 struct RejectionGroup {
   std::string variant, estimator;
   RejectionTotals totals;
 };
 std::string RejectionSummaryCsv(const std::vector<RejectionGroup>& groups);
+std::vector<RejectionGroup> ReadRejectionSummary(const std::filesystem::path& path);
 std::string RejectionSummaryMarkdown(const std::vector<RejectionGroup>& groups);
 
 }  // namespace mrloc

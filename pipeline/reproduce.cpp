@@ -20,6 +20,7 @@
 #include "pipeline/batch.h"
 #include "pipeline/config.h"
 #include "pipeline/progress.h"
+#include "pipeline/rejection.h"
 #include "pipeline/sweep_table.h"
 #include "pipeline/worker_pool.h"
 
@@ -107,24 +108,20 @@ std::string Cell(double v) { return std::isfinite(v) ? FormatDouble(v) : ""; }
 // The final step against the sweep (sweep_table.h): final.csv, final.png and the Markdown, with
 // each value's rejection totals from its batch's rejection.csv.
 std::string FinalView(const StudyOptions& study, const fs::path& out, const std::vector<SummaryRow>& all, int last_step) {
-  std::map<std::tuple<std::string, std::string, std::string>, std::array<std::string, 4>> rejection;
+  std::map<std::tuple<std::string, std::string, std::string>, RejectionCells> rejection;
   for (const std::string& value : study.values) {
     const fs::path path = out / (study.sweep + "=" + value) / "batch" / "rejection.csv";
     std::error_code ec;
     if (!fs::exists(path, ec)) continue;
-    CsvReader r(path, {"variant", "estimator", "trials", "rejected", "outliers", "true_rejections", "precision", "recall"});
-    while (r.Next()) {
-      rejection[{value, std::string(r.Str(0)), std::string(r.Str(1))}] = {std::string(r.Str(3)), std::string(r.Str(4)),
-                                                                          std::string(r.Str(6)), std::string(r.Str(7))};
-    }
+    for (const RejectionGroup& g : ReadRejectionSummary(path)) rejection[{value, g.variant, g.estimator}] = CellsOf(g.totals);
   }
   std::vector<FinalPoint> points;
   for (const SummaryRow& r : all) {
     if (r.robot != study.robot || r.k != last_step) continue;
     FinalPoint p{r.value, r.variant, r.estimator, r.rms, r.rms_lo, r.rms_hi, "", "", "", ""};
     if (auto it = rejection.find({r.value, r.variant, r.estimator}); it != rejection.end()) {
-      std::tie(p.rejected, p.outliers, p.precision, p.recall) =
-          std::tie(it->second[0], it->second[1], it->second[2], it->second[3]);
+      const RejectionCells& c = it->second;
+      std::tie(p.rejected, p.outliers, p.precision, p.recall) = std::tie(c.rejected, c.outliers, c.precision, c.recall);
     }
     points.push_back(std::move(p));
   }

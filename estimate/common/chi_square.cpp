@@ -49,4 +49,9 @@ double ChiSquareQuantile(double p, double dof) {
   return 0.5 * (lo + hi);
 }
 
+bool ChiSquarePasses(double d2, double dof, double p) {
+  MRLOC_CHECK(p > 0 && p < 1 && dof > 0, "χ² test p " << p << ", dof " << dof);
+  return RegularizedGammaP(dof / 2, d2 / 2) <= p;
+}
+
 }  // namespace mrloc

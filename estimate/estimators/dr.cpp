@@ -23,7 +23,7 @@ StepOutput DeadReckoning::Step(const StepInput& in) {
   MRLOC_CHECK(in.k == next_k_, "step " << in.k << " out of order, expected " << next_k_);
   ++next_k_;
   if (options_.NeedsCovariance() && !in.rows.landmark.empty())
-    RequireCovariances(in, "dr", options_.Weighted() ? "weighting: covariance" : "chi2_gate");
+    RequireCovariances(in, "dr", options_.CovarianceReason());
   for (const auto& [robot, row] : OdometryRowsOf(in, T_0i_)) {
     T_0i_.at(robot) = T_0i_.at(robot) * row->T_prev_curr;
     if (options_.NeedsCovariance() && row->cov.size() > 0) cov_.at(robot).Propagate(*row, options_);

@@ -119,8 +119,7 @@ void Drpgo::Reset(const Priors& priors) {
 StepOutput Drpgo::Step(const StepInput& in) {
   MRLOC_CHECK(in.k == next_k_, "step " << in.k << " out of order");
   ++next_k_;
-  if (options_.Weighted()) RequireCovariances(in, who_);
-  else if (options_.chi2_gate > 0) RequireCovariances(in, who_, "chi2_gate");
+  if (options_.NeedsCovariance()) RequireCovariances(in, who_, options_.CovarianceReason());
   // 1. Priors T̂_0j(k).
   const auto odometry = OdometryRowsOf(in, agents_);
   for (auto& [robot, agent] : agents_) agent.Predict(in.k, in.k > 0 ? odometry.at(robot) : nullptr);

@@ -9,17 +9,6 @@
 
 namespace mrloc {
 
-namespace {
-
-// diag(R, I): e = A·ξ for a pose with rotation R (δt = Rρ, δθ = φ).
-Mat6 ErrorFromTangent(const Mat3& R) {
-  Mat6 A = Mat6::Identity();
-  A.topLeftCorner<3, 3>() = R;
-  return A;
-}
-
-}  // namespace
-
 void JointFilterOptions::Validate(const char* who) const {
   ValidateLandmarkGate(landmark_gate, who);
   ValidateChi2Gate(chi2_gate, who);
@@ -76,7 +65,7 @@ void JointPoseFilter::Reset(const Priors& priors, double known_prior_sigma) {
   for (const auto& [robot, T] : priors.T_0i) {
     const auto it = priors.cov.find(robot);
     const Mat6 S = it != priors.cov.end() ? it->second : Mat6(Mat6::Identity() * (known_prior_sigma * known_prior_sigma));
-    const Mat6 A = ErrorFromTangent(T.rotation().matrix());
+    const Mat6 A = RotationBlockDiag(T.rotation().matrix());
     P_.block<6, 6>(Block(robot), Block(robot)) = A * S * A.transpose();
   }
 }
@@ -94,7 +83,7 @@ void JointPoseFilter::Predict(const StepInput& in) {
     Mat6 F = Mat6::Identity();
     F.block<3, 3>(0, 3) = -R_prev * SO3::Hat(U.translation());
     F.block<3, 3>(3, 3) = U.rotation().matrix().transpose();
-    const Mat6 G = ErrorFromTangent(R_new);
+    const Mat6 G = RotationBlockDiag(R_new);
     Phi.block<6, 6>(b, b) = F;
     MRLOC_CHECK(row->cov.rows() == 6, "inter-time covariance " << row->cov.rows() << "x" << row->cov.cols());
     GQG.block<6, 6>(b, b) = G * Mat6(row->cov) * G.transpose();
@@ -102,7 +91,7 @@ void JointPoseFilter::Predict(const StepInput& in) {
   P_ = Phi * P_ * Phi.transpose() + GQG;
 }
 
-void JointPoseFilter::Update(std::span<const FilterRow> rows) {
+void JointPoseFilter::Linearize(std::span<const FilterRow> rows, Eigen::MatrixXd* H, Eigen::VectorXd* r) const {
   long m = 0;
   std::vector<EdgeResidual> res(rows.size());
   for (std::size_t i = 0; i < rows.size(); ++i) {
@@ -111,18 +100,25 @@ void JointPoseFilter::Update(std::span<const FilterRow> rows) {
     EvaluateEdge(row.edge, Pose(row.robot_u), row.robot_v > 0 ? Pose(row.robot_v) : SE3::Identity(), true, &res[i]);
     m += res[i].dim;
   }
-  if (m == 0) return;
-  const long n = P_.rows();
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(m, n);
-  Eigen::VectorXd r(m);
+  *H = Eigen::MatrixXd::Zero(m, P_.rows());
+  r->resize(m);
   long at = 0;
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const int d = res[i].dim;
-    H.block(at, Block(rows[i].robot_u), d, 6) = res[i].J_u.topRows(d);
-    if (rows[i].robot_v > 0) H.block(at, Block(rows[i].robot_v), d, 6) += res[i].J_v.topRows(d);
-    r.segment(at, d) = res[i].r.head(d);
+    H->block(at, Block(rows[i].robot_u), d, 6) = res[i].J_u.topRows(d);
+    if (rows[i].robot_v > 0) H->block(at, Block(rows[i].robot_v), d, 6) += res[i].J_v.topRows(d);
+    r->segment(at, d) = res[i].r.head(d);
     at += d;
   }
+}
+
+void JointPoseFilter::Update(std::span<const FilterRow> rows) {
+  Eigen::MatrixXd H;
+  Eigen::VectorXd r;
+  Linearize(rows, &H, &r);
+  const long m = H.rows();
+  if (m == 0) return;
+  const long n = P_.rows();
   Eigen::VectorXd delta;
   if (m <= n) {
     const Eigen::MatrixXd S = H * P_ * H.transpose() + Eigen::MatrixXd::Identity(m, m);
@@ -156,23 +152,19 @@ void JointPoseFilter::Update(std::span<const FilterRow> rows) {
 
 bool JointPoseFilter::InnovationPasses(const FilterRow& row, double p) const {
   if (p <= 0) return true;
-  EdgeResidual res;
-  EvaluateEdge(row.edge, Pose(row.robot_u), row.robot_v > 0 ? Pose(row.robot_v) : SE3::Identity(), true, &res);
-  const int d = res.dim;
-  const long n = P_.rows();
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(d, n);
-  H.block(0, Block(row.robot_u), d, 6) = res.J_u.topRows(d);
-  if (row.robot_v > 0) H.block(0, Block(row.robot_v), d, 6) += res.J_v.topRows(d);
+  Eigen::MatrixXd H;
+  Eigen::VectorXd r;
+  Linearize(std::span(&row, 1), &H, &r);
+  const long d = H.rows();
   const Eigen::MatrixXd S = H * P_ * H.transpose() + Eigen::MatrixXd::Identity(d, d);  // whitened: R = I
-  const Eigen::VectorXd r = res.r.head(d);
-  return r.dot(S.ldlt().solve(r)) <= ChiSquareQuantile(p, d);
+  return ChiSquarePasses(r.dot(S.ldlt().solve(r)), static_cast<double>(d), p);
 }
 
 void JointPoseFilter::Report(StepOutput* out) const {
   for (const auto& [robot, b] : index_) {
     const SE3 T = x_[static_cast<std::size_t>(b)].ToSE3();
     out->T_0i[robot] = T;
-    const Mat6 A_inv = ErrorFromTangent(T.rotation().matrix().transpose());
+    const Mat6 A_inv = RotationBlockDiag(T.rotation().matrix().transpose());
     out->cov[robot] = A_inv * P_.block<6, 6>(6 * b, 6 * b) * A_inv.transpose();
   }
 }

@@ -78,6 +78,9 @@ class JointPoseFilter {
 
  private:
   int Block(int robot) const { return 6 * index_.at(robot); }
+  // The rows' stacked whitened residuals r and Jacobians H in the state's error coordinates at
+  // the current state (H has no rows when the rows have none).
+  void Linearize(std::span<const FilterRow> rows, Eigen::MatrixXd* H, Eigen::VectorXd* r) const;
   std::map<int, int> index_;  // robot → its block
   std::vector<QuatPose> x_;   // by block
   Eigen::MatrixXd P_;

@@ -25,7 +25,7 @@ Mat6 PriorCovariance::Initial(const Priors& priors, int robot, const LocalGraphO
 void PriorCovariance::Propagate(const InterTimeRow& odometry, const LocalGraphOptions& o) {
   if (!o.NeedsCovariance()) return;
   if (odometry.cov.size() == 0)
-    throw InputError(std::string(o.Weighted() ? "weighting: covariance" : "chi2_gate") + " needs the inter-time rows' covariances, but robot " +
+    throw InputError(std::string(o.CovarianceReason()) + " needs the inter-time rows' covariances, but robot " +
                      std::to_string(odometry.robot) + "'s row at step " + std::to_string(odometry.k) +
                      " has none (docs/formats.md §2.1)");
   P = ComposeCovariance(P, odometry.T_prev_curr, odometry.cov);
@@ -74,9 +74,10 @@ SolveSummary SolveLocalGraph(const LocalGraph& g, const LocalGraphOptions& optio
   std::vector<RejectedRow> gated;
   auto pose_of = [&](int robot) -> const SE3& { return robot == g.robot ? g.T_0i_prior : g.neighbour_prior.at(robot); };
   auto cov_of = [&](int robot) -> Mat6 { return robot == g.robot ? g.prior_cov : g.neighbour_cov.at(robot); };
+  MRLOC_CHECK(options.chi2_gate <= 0 || g.neighbour_cov.size() == g.neighbour_prior.size(),
+              "the chi2 gate needs the priors' covariances");
   auto add = [&](Edge e, int target) {
     if (options.chi2_gate > 0) {
-      MRLOC_CHECK(g.neighbour_cov.size() == g.neighbour_prior.size(), "the chi2 gate needs the priors' covariances");
       const bool landmark = e.kind == EdgeKind::kLandmark;
       const SE3 T_v = landmark ? KnownFrame(e) : pose_of(target);
       const Mat6 P_v = landmark ? Mat6(Mat6::Zero()) : cov_of(target);

@@ -69,6 +69,8 @@ struct LocalGraphOptions {
   bool Weighted() const { return weighting == Weighting::kCovariance; }
   // Whether the priors' covariances are propagated and exchanged: weighting or the χ² gate.
   bool NeedsCovariance() const { return Weighted() || chi2_gate > 0; }
+  // The option that needs them, for error messages.
+  const char* CovarianceReason() const { return Weighted() ? "weighting: covariance" : "chi2_gate"; }
 };
 
 // A robot's dead-reckoned pose and its covariance (of ξ in T_0i·Exp(ξ)), for covariance

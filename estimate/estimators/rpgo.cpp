@@ -233,9 +233,7 @@ StepOutput Rpgo::Step(const StepInput& in) {
     for (std::size_t e = 0; e < graph_.edges().size(); ++e) {
       const Edge& edge = graph_.edges()[e];
       if (edge.kind != EdgeKind::kInterRobot || !pcm_->Outliers().count(edge.line)) continue;
-      EdgeResidual r;
-      EvaluateEdge(edges[e], SE3::Identity(), SE3::Identity(), false, &r);  // for its dimension
-      edges[e].whiten = Covariance::Zero(r.dim, r.dim);
+      edges[e] = ScaledEdge(std::move(edges[e]), 0);
       if (e >= old_edges) out.rejected.push_back(RejectedRowOf(edge, in.k));
     }
     cost.cost = PoseGraphCost(cost.cost.num_nodes(), std::move(edges));

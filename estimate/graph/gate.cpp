@@ -34,23 +34,19 @@ long GateLandmarks(std::span<const LandmarkRow> rows, const std::function<const 
 double GateDistanceSquared(const Edge& e, const SE3& T_0u, const Mat6& P_u, const SE3& T_0v, const Mat6& P_v,
                            int* dim) {
   MRLOC_CHECK(e.cov.size() > 0, "the chi2 gate needs the row's covariance");
-  CostEdge c = ToCostEdge(e, 0, e.kind == EdgeKind::kLandmark || e.to.robot == 0 ? kGroundedIndex : 1,
-                          {Weighting::kUnit, BearingResidual::kAngle, 1});
-  if (e.from.robot == 0) c.u = kGroundedIndex;
+  const int u = e.from.robot == 0 ? kGroundedIndex : 0;
+  const int v = e.kind == EdgeKind::kLandmark || e.to.robot == 0 ? kGroundedIndex : 1;
   EdgeResidual r;
-  EvaluateEdge(c, T_0u, T_0v, true, &r);
+  EvaluateEdge(ToCostEdge(e, u, v, {Weighting::kUnit, BearingResidual::kAngle, 1}), T_0u, T_0v, true, &r);
   const int d = r.dim;
   if (dim) *dim = d;
-  Eigen::MatrixXd A = Eigen::MatrixXd::Identity(d, d);
-  if (const auto* pose = std::get_if<PoseMeasurement>(&e.z)) A.topLeftCorner(3, 3) = pose->T_ij.rotation().matrix();
-  auto B = [](const SE3& T) {
-    Mat6 b = Mat6::Identity();
-    b.topLeftCorner<3, 3>() = T.rotation().matrix();
-    return b;
-  };
-  Eigen::MatrixXd S = A * e.cov * A.transpose();
-  const Eigen::MatrixXd Ju = r.J_u.topRows(d) * B(T_0u);
-  const Eigen::MatrixXd Jv = r.J_v.topRows(d) * B(T_0v);
+  Eigen::MatrixXd S = e.cov;
+  if (const auto* pose = std::get_if<PoseMeasurement>(&e.z)) {
+    const Mat6 A = RotationBlockDiag(pose->T_ij.rotation().matrix());
+    S = A * e.cov * A.transpose();
+  }
+  const Eigen::MatrixXd Ju = r.J_u.topRows(d) * RotationBlockDiag(T_0u.rotation().matrix());
+  const Eigen::MatrixXd Jv = r.J_v.topRows(d) * RotationBlockDiag(T_0v.rotation().matrix());
   S += Ju * P_u * Ju.transpose() + Jv * P_v * Jv.transpose();
   const Eigen::VectorXd res = r.r.head(d);
   return res.dot(S.ldlt().solve(res));
@@ -60,7 +56,7 @@ bool Chi2GatePasses(const Edge& e, const SE3& T_0u, const Mat6& P_u, const SE3& 
   if (p <= 0) return true;
   int d = 0;
   const double d2 = GateDistanceSquared(e, T_0u, P_u, T_0v, P_v, &d);
-  return d2 <= ChiSquareQuantile(p, d);
+  return ChiSquarePasses(d2, d, p);
 }
 
 void ValidateChi2Gate(double p, const char* who) {

@@ -102,11 +102,8 @@ namespace {
 // W for an edge under covariance weighting (graph.h).
 Covariance Whitening(const Edge& e, const CostOptions& o) {
   const Covariance L = SqrtInformation(WeightingCovariance(e, o));
-  if (const auto* pose = std::get_if<PoseMeasurement>(&e.z)) {
-    Mat6 A_inv = Mat6::Identity();
-    A_inv.topLeftCorner<3, 3>() = pose->T_ij.rotation().matrix().transpose();
-    return Covariance(L * A_inv);
-  }
+  if (const auto* pose = std::get_if<PoseMeasurement>(&e.z))
+    return Covariance(L * RotationBlockDiag(pose->T_ij.rotation().matrix().transpose()));
   return L;
 }
 

@@ -72,8 +72,7 @@ std::vector<Mat6> MarginalCovariances(const PoseGraphCost& cost, const std::vect
 }
 
 Mat6 XiCovariance(const SE3& x, const Mat6& P_delta) {
-  Mat6 A = Mat6::Identity();  // ξ = A δ: ρ = Rᵀδ_t
-  A.topLeftCorner<3, 3>() = x.rotation().matrix().transpose();
+  const Mat6 A = RotationBlockDiag(x.rotation().matrix().transpose());  // ξ = A δ: ρ = Rᵀδ_t
   const Mat6 P = A * P_delta * A.transpose();
   return 0.5 * (P + P.transpose());
 }

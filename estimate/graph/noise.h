@@ -47,6 +47,14 @@ Covariance FromUpperTriangle(const std::vector<double>& cells, int dim);
 // P = Ad(T_ab⁻¹) P_a Ad(T_ab⁻¹)ᵀ + P_ab (dead reckoning's propagation).
 Mat6 ComposeCovariance(const Mat6& P_a, const SE3& T_ab, const Mat6& P_ab);
 
+// diag(R, I): maps ξ = [ρ; φ] of T·Exp(ξ) to the retraction's [δ_t; δ_R] (δ_t = Rρ, δ_R = φ) when R
+// is T's rotation, and a measured pose's ξ to its residual (r ≈ Aξ, cost.h). Rᵀ gives the inverse.
+inline Mat6 RotationBlockDiag(const Mat3& R) {
+  Mat6 A = Mat6::Identity();
+  A.topLeftCorner<3, 3>() = R;
+  return A;
+}
+
 // L with LᵀL = cov⁻¹ (the square-root information), so that ‖L r‖² = rᵀ cov⁻¹ r. CHECKs that
 // cov is positive definite.
 Covariance SqrtInformation(const Covariance& cov);

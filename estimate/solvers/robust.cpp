@@ -31,11 +31,10 @@ double RobustRho(RobustLoss loss, double s, double c2) {
 
 namespace {
 
-// ‖r_e‖² (whitened where the edge is) at x, and the residual's dimension.
-double SquaredResidual(const CostEdge& e, std::span<const SE3> x, int* dim = nullptr) {
+// ‖r_e‖² (whitened where the edge is) at x.
+double SquaredResidual(const CostEdge& e, std::span<const SE3> x) {
   EdgeResidual r;
   EvaluateEdge(e, ValueU(e, x), ValueV(e, x), false, &r);
-  if (dim) *dim = r.dim;
   return r.r.head(r.dim).squaredNorm();
 }
 
@@ -59,18 +58,19 @@ PoseGraphCost WeightedCost(const PoseGraphCost& cost, const std::vector<double>&
   edges.reserve(cost.edges().size());
   for (std::size_t e = 0; e < cost.edges().size(); ++e) {
     if (w[e] <= 0) continue;
-    CostEdge c = cost.edges()[e];
-    if (w[e] < 1) {
-      if (c.whiten.size() == 0) {
-        EdgeResidual r;
-        EvaluateEdge(c, SE3::Identity(), SE3::Identity(), false, &r);  // for its dimension only
-        c.whiten = Covariance::Identity(r.dim, r.dim);
-      }
-      c.whiten *= std::sqrt(w[e]);
-    }
-    edges.push_back(std::move(c));
+    edges.push_back(w[e] < 1 ? ScaledEdge(cost.edges()[e], w[e]) : cost.edges()[e]);
   }
   return PoseGraphCost(cost.num_nodes(), std::move(edges));
+}
+
+CostEdge ScaledEdge(CostEdge c, double w) {
+  if (c.whiten.size() == 0) {
+    EdgeResidual r;
+    EvaluateEdge(c, SE3::Identity(), SE3::Identity(), false, &r);  // for its dimension only
+    c.whiten = Covariance::Identity(r.dim, r.dim);
+  }
+  c.whiten *= std::sqrt(w);
+  return c;
 }
 
 std::vector<char> RobustMask(std::span<const Edge> edges, const RobustOptions& o) {
@@ -90,18 +90,21 @@ RejectedRow RejectedRowOf(const Edge& e, int k) {
   return {landmark, e.line, k, e.from.robot, landmark ? e.landmark : e.to.robot, TypeOf(e.z)};
 }
 
-double InlierThreshold(const CostEdge& e, const RobustOptions& o) {
-  if (e.whiten.size() == 0) return o.robust_scale * o.robust_scale;
-  return ChiSquareQuantile(o.robust_quantile, static_cast<double>(e.whiten.rows()));
+double InlierThreshold::operator()(const CostEdge& e) {
+  if (e.whiten.size() == 0) return o_.robust_scale * o_.robust_scale;
+  double& c2 = by_dim_.at(static_cast<std::size_t>(e.whiten.rows()));
+  if (c2 == 0) c2 = ChiSquareQuantile(o_.robust_quantile, static_cast<double>(e.whiten.rows()));
+  return c2;
 }
 
 double RobustCost(const PoseGraphCost& cost, std::span<const char> robust, std::span<const SE3> x,
                   const RobustOptions& o) {
   double f = 0;
+  InlierThreshold threshold(o);
   for (std::size_t e = 0; e < cost.edges().size(); ++e) {
     const CostEdge& c = cost.edges()[e];
     const double s = SquaredResidual(c, x);
-    f += 0.5 * (robust[e] ? RobustRho(o.robust_loss, s, InlierThreshold(c, o)) : s);
+    f += 0.5 * (robust[e] ? RobustRho(o.robust_loss, s, threshold(c)) : s);
   }
   return f;
 }
@@ -124,8 +127,9 @@ RobustResult MinimizeRobust(const PoseGraphCost& cost, std::span<const char> rob
   run();  // the plain solution: GNC's convex start, IRLS's first iterate
   if (o.Active()) {
     std::vector<double> c2(n, 1), u(n, 0);
+    InlierThreshold threshold(o);
     for (std::size_t e = 0; e < n; ++e)
-      if (robust[e]) c2[e] = InlierThreshold(cost.edges()[e], o);
+      if (robust[e]) c2[e] = threshold(cost.edges()[e]);
     auto residuals = [&] {
       double u_max = 0;
       for (std::size_t e = 0; e < n; ++e) {

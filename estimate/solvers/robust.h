@@ -24,6 +24,7 @@
 // huber and cauchy, which never leave an edge out, when its final u exceeds 1.
 #pragma once
 
+#include <array>
 #include <functional>
 #include <span>
 #include <string_view>
@@ -66,8 +67,17 @@ struct RobustOptions {
 // ρ(s) of edge threshold c2 = c̄² (the table above; gnc_tls: the truncated loss itself).
 double RobustRho(RobustLoss loss, double s, double c2);
 
-// The inlier threshold c̄² of a cost edge: χ²_d(quantile) if it is whitened, scale² if not.
-double InlierThreshold(const CostEdge& e, const RobustOptions& o);
+// The inlier threshold c̄² of a cost edge: χ²_d(quantile) if it is whitened, scale² if not. The
+// quantile is computed once per residual dimension d.
+class InlierThreshold {
+ public:
+  explicit InlierThreshold(const RobustOptions& o) : o_(o) {}
+  double operator()(const CostEdge& e);
+
+ private:
+  const RobustOptions& o_;
+  std::array<double, 7> by_dim_{};  // 0: not computed yet
+};
 
 // Σ_e ½ρ_e(‖r_e‖²) at x, with ρ the identity on the edges not marked robust.
 double RobustCost(const PoseGraphCost& cost, std::span<const char> robust, std::span<const SE3> x,
@@ -76,6 +86,10 @@ double RobustCost(const PoseGraphCost& cost, std::span<const char> robust, std::
 // The cost with edge e's residual scaled by √w[e]: edges of weight 0 left out, of weight 1 as they
 // are (so that weights of 1 give back `cost` exactly).
 PoseGraphCost WeightedCost(const PoseGraphCost& cost, const std::vector<double>& w);
+
+// Edge c with its residual scaled by √w (a whitening of √w·I where it had none); w = 0 keeps the
+// edge with a zero residual.
+CostEdge ScaledEdge(CostEdge c, double w);
 
 // Which edges may be outliers: inter-robot and landmark edges, and inter-time edges with
 // robust_odometry. Prior edges never are.
