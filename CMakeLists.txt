@@ -13,6 +13,22 @@ endif()
 option(MRLOC_BUILD_TESTS "Build the unit and CLI tests" ON)
 option(MRLOC_BUILD_BENCH "Build the Google Benchmark programs in bench/" ON)
 option(MRLOC_WERROR "Treat the project's own warnings as errors" OFF)
+option(MRLOC_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(MRLOC_BUILD_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
+
+# The sanitizer build (preset `sanitize`, docs/testing.md): every error aborts the test that hit it.
+if(MRLOC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
+endif()
+# libFuzzer's coverage instrumentation for the library code the fuzz targets reach; the targets
+# themselves link -fsanitize=fuzzer (tests/fuzz/CMakeLists.txt).
+if(MRLOC_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MRLOC_BUILD_FUZZ needs clang (preset `sanitize` uses clang++-14)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 # Dependencies: Debian 12 packages (scripts/install-deps.sh). Link through imported targets only,
 # so that third-party headers are system includes and do not warn.
@@ -27,7 +43,8 @@ find_package(mrpt-graphslam REQUIRED)  # estimate/estimators/mrpt.cpp only
 # std::string concatenation at -O3 (GCC bug 105329).
 add_library(mrloc_warnings INTERFACE)
 target_compile_options(mrloc_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
-                       -Wno-sign-conversion -Wno-restrict $<$<BOOL:${MRLOC_WERROR}>:-Werror>)
+                       -Wno-sign-conversion $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>
+                       $<$<BOOL:${MRLOC_WERROR}>:-Werror>)
 
 add_subdirectory(estimate)
 add_subdirectory(calib)
@@ -41,6 +58,9 @@ if(MRLOC_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+if(MRLOC_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 if(MRLOC_BUILD_BENCH)
   find_package(benchmark REQUIRED)

@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 
 #include "estimate/common/error.h"
+#include "estimate/common/temporary.h"
 
 namespace mrloc {
 namespace fs = std::filesystem;
@@ -86,13 +87,13 @@ std::string PoseText(const SE3& T) {
 
 void WriteAtomic(const fs::path& path, const std::string& text) {
   if (path.has_parent_path()) fs::create_directories(path.parent_path());
-  const fs::path tmp = path.string() + ".tmp";
+  Temporary tmp(path);
   {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    std::ofstream out(tmp.path(), std::ios::binary | std::ios::trunc);
     out << text;
     if (!out) throw InputError(path, 0, "cannot write file");
   }
-  fs::rename(tmp, path);
+  tmp.Commit();
 }
 
 std::string Quoted(const std::string& s) {

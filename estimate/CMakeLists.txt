@@ -6,6 +6,7 @@ file(GLOB MRLOC_ESTIMATOR_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 add_library(mrloc_estimate
   common/chi_square.cpp
   common/fields.cpp
+  common/temporary.cpp
   distributed/dcg.cpp
   distributed/gauss_jordan.cpp
   distributed/team.cpp

@@ -1,7 +1,5 @@
 #include "evaluate/plot.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -9,6 +7,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
+
+#include "estimate/common/temporary.h"
 
 namespace mrloc {
 
@@ -111,16 +111,15 @@ void WriteLinePlot(const std::filesystem::path& path, const std::vector<PlotSeri
   // Atomic: encode, then write through the temp-and-rename path.
   std::vector<unsigned char> png;
   if (!cv::imencode(".png", img, png)) throw std::runtime_error(path.string() + ": PNG encoding failed");
-  std::filesystem::path tmp = path;
-  tmp += ".tmp." + std::to_string(::getpid());
   std::filesystem::create_directories(path.parent_path().empty() ? "." : path.parent_path());
+  Temporary tmp(path);
   {
-    std::FILE* f = std::fopen(tmp.c_str(), "wb");
+    std::FILE* f = std::fopen(tmp.path().c_str(), "wb");
     if (!f) throw std::runtime_error(path.string() + ": cannot open for writing");
     const bool ok = std::fwrite(png.data(), 1, png.size(), f) == png.size();
     if (std::fclose(f) != 0 || !ok) throw std::runtime_error(path.string() + ": write failed");
   }
-  std::filesystem::rename(tmp, path);
+  tmp.Commit();
 }
 
 }  // namespace mrloc

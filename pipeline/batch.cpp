@@ -11,6 +11,7 @@
 #include "datasets/io/csv.h"
 #include "datasets/io/measurement_io.h"
 #include "estimate/common/error.h"
+#include "estimate/common/temporary.h"
 #include "estimate/graph/project.h"
 #include "evaluate/bootstrap.h"
 #include "evaluate/consistency.h"
@@ -22,6 +23,7 @@
 #include "pipeline/rejection.h"
 #include "pipeline/process.h"
 #include "pipeline/progress.h"
+#include "pipeline/stage.h"
 #include "pipeline/worker_pool.h"
 
 namespace mrloc {
@@ -48,6 +50,34 @@ fs::path CountsPath(const BatchRequest& r, const Run& run) {
 }
 fs::path RejectedPath(const BatchRequest& r, const Run& run) {
   return fs::path(RunPath(r, run)).replace_extension(".rejected.csv");
+}
+// ESTIMATOR.key: the fingerprint of what the run's outputs depend on (RunKey). A run is done when
+// its estimates file exists beside a key that matches; a changed trial file or option reruns
+// exactly the runs that read it.
+fs::path KeyPath(const BatchRequest& r, const Run& run) {
+  return fs::path(RunPath(r, run)).replace_extension(".key");
+}
+
+// The trial's files, names and bytes (a measurement set is one flat directory).
+std::string TrialFingerprint(const fs::path& dir) {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.is_regular_file() && !IsTemporaryName(e.path())) files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  Fingerprint f;
+  for (const fs::path& p : files) f.Add(p.filename().string()).Add(ReadFileToString(p));
+  return f.Hex();
+}
+
+std::string RunKey(const std::string& trial_fingerprint, const std::string& variant, const std::string& options_yaml) {
+  return "trial: " + trial_fingerprint + "\nvariant: " + variant + "\noptions: " +
+         Fingerprint().Add(options_yaml).Hex() + "\n";
+}
+
+bool RunDone(const BatchRequest& request, const Run& run, const std::string& key) {
+  std::error_code ec;
+  if (!fs::exists(RunPath(request, run), ec) || !fs::exists(KeyPath(request, run), ec)) return false;
+  return ReadFileToString(KeyPath(request, run)) == key;
 }
 
 MeasurementSet Variant(const fs::path& dir, const std::string& variant) {
@@ -174,6 +204,7 @@ std::string AggregateBatch(const BatchRequest& request) {
 BatchReport RunBatch(const BatchRequest& original, const CommandIo& io) {
   if (original.trials.empty()) throw UsageError("batch: no trials given");
   BatchRequest request = original;
+  RemoveStaleTemporaries(request.out);  // of a batch that was killed
   // A trial is named by its directory: "runs/a/" (a shell glob's trailing slash) is "runs/a".
   for (fs::path& t : request.trials)
     while (!t.has_filename() && t.has_relative_path()) t = t.parent_path();
@@ -200,8 +231,13 @@ BatchReport RunBatch(const BatchRequest& original, const CommandIo& io) {
     for (const auto& w : rep.warnings)
       if (io.log) *io.log << "batch: " << t.filename().string() << ": warning: " << w << "\n";
     const fs::path set = request.out / "sets" / t.filename();
-    fs::create_directories(set);
-    fs::copy(rep.measurements, set, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+    {
+      fs::create_directories(set.parent_path());
+      Temporary tmp(set);  // whole or not at all
+      fs::remove_all(tmp.path());
+      fs::copy(rep.measurements, tmp.path(), fs::copy_options::recursive);
+      tmp.Commit();
+    }
     kept.push_back(set);
     } catch (const std::exception& e) {
       // A run that cannot be processed is reported; the others go on.
@@ -223,11 +259,17 @@ BatchReport RunBatch(const BatchRequest& original, const CommandIo& io) {
       throw UsageError("batch: two trials are named '" + t.filename().string() + "'");
     }
     std::error_code ec;
+    if (IsTemporaryName(t))
+      throw InputError(t, 0, "is the temporary of an interrupted write, not a trial (the next simulate removes it)");
     if (!fs::exists(t / "truth.csv", ec)) throw InputError(t / "truth.csv", 0, "batch needs the truth of every trial");
   }
   // Fail fast on bad estimator names or options, before any work.
   std::ostringstream options;
-  for (const std::string& e : request.estimators) options << MakeEstimator(e, request.config).options_yaml;
+  std::map<std::string, std::string> options_of;
+  for (const std::string& e : request.estimators) {
+    options_of[e] = MakeEstimator(e, request.config).options_yaml;
+    options << options_of[e];
+  }
 
   std::vector<Run> runs;
   for (std::size_t t = 0; t < request.trials.size(); ++t) {
@@ -239,11 +281,18 @@ BatchReport RunBatch(const BatchRequest& original, const CommandIo& io) {
   BatchReport report;
   report.trials = static_cast<int>(request.trials.size());
   report.failures = process_failures;
+  std::vector<std::string> trial_fingerprints;
+  for (const fs::path& t : request.trials) trial_fingerprints.push_back(TrialFingerprint(t));
   std::vector<const Run*> todo;
+  std::vector<std::string> keys;
   for (const Run& r : runs) {
-    std::error_code ec;
-    if (fs::exists(RunPath(request, r), ec)) ++report.skipped;
-    else todo.push_back(&r);
+    std::string key = RunKey(trial_fingerprints[r.trial], r.variant, options_of[r.estimator]);
+    if (RunDone(request, r, key)) {
+      ++report.skipped;
+    } else {
+      todo.push_back(&r);
+      keys.push_back(std::move(key));
+    }
   }
 
   std::ostream* log = io.log;
@@ -261,8 +310,13 @@ BatchReport RunBatch(const BatchRequest& original, const CommandIo& io) {
     const Run& run = *todo[i];
     const MeasurementSet set = Variant(request.trials[run.trial], run.variant);
     ConfiguredEstimator est = MakeEstimator(run.estimator, request.config);
+    // The old outputs go first, then the key, then the new outputs, the estimates last: an
+    // estimates file beside a matching key is always the key's.
+    std::error_code ec;
+    for (const fs::path& p : {RunPath(request, run), CountsPath(request, run), RejectedPath(request, run)})
+      fs::remove(p, ec);
+    WriteFileAtomic(KeyPath(request, run), keys[i]);
     const RunResult result = RunEstimator(*est.estimator, set);
-    // The counts and rejections first: the estimates file marks the run done.
     const std::vector<RobotCounts> counts = CountRun(result);
     if (!counts.empty()) WriteFileAtomic(CountsPath(request, run), CountsCsv(counts));
     if (HasRejectionRecord(result, set)) WriteFileAtomic(RejectedPath(request, run), RejectionCsv(result, set));

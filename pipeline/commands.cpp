@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "datasets/io/csv.h"
+#include "estimate/common/temporary.h"
 #include "datasets/io/measurement_io.h"
 #include "datasets/io/outlier_io.h"
 #include "datasets/sim/simulator.h"
@@ -354,6 +355,7 @@ int WorkerThreads(int requested) {
 SimulateReport RunSimulate(const SimulateRequest& request, const CommandIo& io) {
   if (request.trials < 1) throw UsageError("--trials must be >= 1");
   if (request.only_trial && *request.only_trial < 0) throw UsageError("--trial must be >= 0");
+  RemoveStaleTemporaries(request.out);  // of a simulate that was killed
   if (ConfigHasSection(request.config, "recorded_run")) {
     // Full recorded runs with images (docs/run-format.md): OUT/trial_NNNN/run.yaml, ...
     const RecordedRunOptions options = LoadRecordedRunOptions(request.config);
@@ -365,12 +367,11 @@ SimulateReport RunSimulate(const SimulateRequest& request, const CommandIo& io) 
     for (int t = first; t < end; ++t) {
       // Written beside and renamed into place, so an interrupted trial leaves no half run.
       const fs::path final_dir = request.out / TrialName(t);
-      const fs::path tmp = request.out / (TrialName(t) + ".tmp");
+      Temporary tmp(final_dir);
       std::error_code ec;
-      fs::remove_all(tmp, ec);
-      SimulateRecordedRun(options, TrialSeed(request.seed, static_cast<std::uint64_t>(t)), tmp);
-      fs::remove_all(final_dir, ec);
-      fs::rename(tmp, final_dir);
+      fs::remove_all(tmp.path(), ec);
+      SimulateRecordedRun(options, TrialSeed(request.seed, static_cast<std::uint64_t>(t)), tmp.path());
+      tmp.Commit();
       progress->Update(t - first + 1);
     }
     progress->Finish();

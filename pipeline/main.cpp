@@ -1,6 +1,7 @@
 // The `mrloc` binary: parses options into request structs (commands.h) and calls the library.
 // This is the only file that includes CLI11, and the only place that turns errors into an exit
-// code: 0 success, 2 bad usage or bad input (one line on stderr saying what and where), 1 other.
+// code: 0 success, 2 bad usage or bad input (one line on stderr saying what and where), 1 other,
+// 130 interrupted (interrupt.h).
 // Over 400 lines: one short function per subcommand, kept in this one file because CLI11's
 // header is slow to compile and is included once (docs/architecture.md).
 #include <CLI/CLI.hpp>
@@ -16,6 +17,7 @@
 #include "pipeline/config.h"
 #include "pipeline/calibrate_command.h"
 #include "pipeline/detect_command.h"
+#include "pipeline/interrupt.h"
 #include "pipeline/noise_command.h"
 #include "pipeline/run.h"
 #include "pipeline/process.h"
@@ -461,6 +463,7 @@ int Main(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  mrloc::InstallInterruptHandler();
   try {
     return Main(argc, argv);
   } catch (const mrloc::UserError& e) {  // bad input or usage

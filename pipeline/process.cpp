@@ -6,6 +6,7 @@
 
 #include "datasets/io/csv.h"
 #include "estimate/common/error.h"
+#include "estimate/common/temporary.h"
 #include "estimate/graph/variant.h"
 #include "pipeline/config.h"
 #include "pipeline/stages/stages.h"
@@ -35,6 +36,7 @@ ProcessReport RunProcess(const ProcessRequest& req, const CommandIo& io) {
   ProcessReport rep;
   rep.robots = static_cast<int>(run.robots.size());
   std::filesystem::create_directories(req.out / "stages");
+  RemoveStaleTemporaries(req.out);  // of a process that was killed
   StageRunner runner(req.force, &rep.stages, &rep.warnings, io.log);
   ProcessContext c{run, req, io, runner, req.out / "stages", RunConfigYaml(run), {run.t0, run.dt, run.Tolerance()}, {}};
   c.upstream.Add("measurements v3").Add(c.options);

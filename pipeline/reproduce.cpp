@@ -12,6 +12,7 @@
 #include <tuple>
 
 #include "datasets/io/csv.h"
+#include "estimate/common/temporary.h"
 #include "datasets/io/measurement_io.h"
 #include "datasets/sim/simulator.h"
 #include "estimate/common/error.h"
@@ -146,6 +147,7 @@ ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& i
   study.Validate();
   report.out = request.out.empty() ? fs::path("out") / fs::path(request.name).stem() : request.out;
   fs::create_directories(report.out);
+  RemoveStaleTemporaries(report.out);  // of a study that was killed
   std::ostream& log = io.log ? *io.log : std::cerr;
 
   std::vector<std::string> values = study.values;
@@ -161,6 +163,17 @@ ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& i
          << SimulateOptionsYaml(sim);
     const fs::path dir = report.out / (study.sweep.empty() ? "all" : study.sweep + "=" + value);
     const std::string label = study.sweep.empty() ? "" : study.sweep + "=" + value;
+    // The trials were simulated with the options of sim/simulate.yaml: other options (a changed
+    // config value) simulate them all again, and batch then reruns what reads them.
+    const std::string sim_yaml = "seed: " + std::to_string(study.seed) + "\n" + SimulateOptionsYaml(sim);
+    {
+      std::error_code ec;
+      const fs::path written = dir / "sim" / "simulate.yaml";
+      if (!fs::exists(written, ec) || ReadFileToString(written) != sim_yaml) {
+        fs::remove_all(dir / "sim", ec);
+        WriteFileAtomic(written, sim_yaml);
+      }
+    }
     // Simulate the missing trials; a trial directory appears whole or not at all.
     // Trials are independent (trial t's seed is TrialSeed(seed, t)), so they are simulated in
     // parallel, in the worker pool of batch.

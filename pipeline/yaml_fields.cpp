@@ -1,5 +1,7 @@
 #include "pipeline/yaml_fields.h"
 
+#include <cmath>
+
 #include "datasets/io/csv.h"
 #include "estimate/common/error.h"
 
@@ -28,6 +30,11 @@ std::string YamlString(const std::string& value) {
 
 long LineOf(const YAML::Node& n) { return n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
 
+std::string KeyOf(const YAML::Node& key, const fs::path& file) {
+  if (!key.IsScalar()) throw InputError(file, LineOf(key), "a key must be a plain name, not a list or a map");
+  return key.Scalar();
+}
+
 YAML::Node LoadYamlFile(const fs::path& file, const std::set<std::string>& sections,
                         const std::function<bool(const std::string&)>& also) {
   std::error_code ec;
@@ -43,7 +50,7 @@ YAML::Node LoadYamlFile(const fs::path& file, const std::set<std::string>& secti
   if (root.IsNull()) return root;
   if (!root.IsMap()) throw InputError(file, LineOf(root), "a config file is a map of sections");
   for (auto it = root.begin(); it != root.end(); ++it) {
-    const std::string key = it->first.as<std::string>();
+    const std::string key = KeyOf(it->first, file);
     if (sections.count(key) || (also && also(key))) continue;
     throw InputError(file, LineOf(it->first), "unknown section '" + key + "' (known: " + JoinNames(sections) + ")");
   }
@@ -78,7 +85,11 @@ bool FieldReader::Read(const char* key, T& field) {
   return true;
 }
 
-void FieldReader::Field(const char* key, double& value) { Read(key, value); }
+void FieldReader::Field(const char* key, double& value) {
+  if (Read(key, value) && !std::isfinite(value))
+    throw InputError(file_, LineOf(section_[key]), name_ + "." + key + ": must be a finite number, not '" +
+                                                       section_[key].Scalar() + "'");
+}
 void FieldReader::Field(const char* key, int& value) { Read(key, value); }
 void FieldReader::Field(const char* key, std::int64_t& value) { Read(key, value); }
 void FieldReader::Field(const char* key, bool& value) { Read(key, value); }
@@ -102,7 +113,7 @@ void FieldReader::Choice(const char* key, int* index, std::span<const std::strin
 void FieldReader::Finish() const {
   if (!section_ || section_.IsNull()) return;
   for (auto it = section_.begin(); it != section_.end(); ++it) {
-    const std::string key = it->first.as<std::string>();
+    const std::string key = KeyOf(it->first, file_);
     if (used_.count(key)) continue;
     throw InputError(file_, LineOf(it->first),
                      "unknown key '" + key + "' in section '" + name_ +

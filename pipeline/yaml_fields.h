@@ -19,6 +19,8 @@ namespace mrloc {
 
 // The 1-based line of a node, 0 if unknown.
 long LineOf(const YAML::Node& n);
+// A map key's name; an InputError at its line when the key is a list or a map.
+std::string KeyOf(const YAML::Node& key, const std::filesystem::path& file);
 
 // Loads a config file whose top level is a map of sections; an unknown section is an
 // InputError listing the known ones.

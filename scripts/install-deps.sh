@@ -13,6 +13,8 @@ PACKAGES=(
   libmrpt-graphslam-dev          # estimate/: the `mrpt` estimator (MRPT's graph-SLAM LM)
   libgtest-dev                   # tests/
   libbenchmark-dev               # bench/
+  clang-14 libclang-rt-14-dev    # the `sanitize` preset: ASan, UBSan (docs/testing.md)
+  libfuzzer-14-dev               # tests/fuzz: libFuzzer
 )
 
 missing=()

@@ -43,6 +43,6 @@ mrloc_test(test_pipeline LIBS mrloc::pipeline opencv_imgcodecs
            pipeline/test_reproduce.cpp pipeline/test_image_cli.cpp pipeline/test_process.cpp
            pipeline/test_golden.cpp pipeline/test_module_cli.cpp
            pipeline/test_stage.cpp pipeline/test_noise_calibration.cpp pipeline/test_counts.cpp
-           pipeline/test_rejection.cpp)
+           pipeline/test_rejection.cpp pipeline/test_interrupt.cpp)
 target_compile_definitions(test_pipeline PRIVATE MRLOC_BINARY="$<TARGET_FILE:mrloc>")
 add_dependencies(test_pipeline mrloc)

@@ -1,7 +1,6 @@
 #include "datasets/io/csv.h"
 
 #include <cstdio>
-#include <unistd.h>
 
 #include <charconv>
 #include <cmath>
@@ -180,32 +179,27 @@ void CsvLineWriter::End() {
   first_ = true;
 }
 
-AtomicOutputFile::AtomicOutputFile(std::filesystem::path path) : path_(std::move(path)) {
-  namespace fs = std::filesystem;
+namespace {
+std::filesystem::path WithParent(std::filesystem::path path) {
   std::error_code ec;
-  if (path_.has_parent_path()) fs::create_directories(path_.parent_path(), ec);
-  tmp_ = path_;
-  tmp_ += ".tmp." + std::to_string(::getpid());
-  out_.open(tmp_, std::ios::binary | std::ios::trunc);
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
+  return path;
+}
+}  // namespace
+
+AtomicOutputFile::AtomicOutputFile(std::filesystem::path path) : path_(WithParent(std::move(path))), tmp_(path_) {
+  out_.open(tmp_.path(), std::ios::binary | std::ios::trunc);
   if (!out_) throw std::runtime_error(path_.string() + ": cannot open for writing");
 }
 
-AtomicOutputFile::~AtomicOutputFile() {
-  if (committed_) return;
-  out_.close();
-  std::error_code ec;
-  std::filesystem::remove(tmp_, ec);
-}
+AtomicOutputFile::~AtomicOutputFile() { out_.close(); }  // tmp_ removes an uncommitted temporary
 
 void AtomicOutputFile::Commit() {
   out_.flush();
   const bool ok = static_cast<bool>(out_);
   out_.close();
   if (!ok) throw std::runtime_error(path_.string() + ": write failed");
-  std::error_code ec;
-  std::filesystem::rename(tmp_, path_, ec);
-  if (ec) throw std::runtime_error(path_.string() + ": cannot rename into place: " + ec.message());
-  committed_ = true;
+  tmp_.Commit();
 }
 
 void WriteFileAtomic(const std::filesystem::path& path, std::string_view content) {

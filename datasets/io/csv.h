@@ -4,6 +4,8 @@
 #pragma once
 
 #include <filesystem>
+
+#include "estimate/common/temporary.h"
 #include <fstream>
 #include <optional>
 #include <string>
@@ -98,9 +100,9 @@ class AtomicOutputFile {
   void Commit();
 
  private:
-  std::filesystem::path path_, tmp_;
+  std::filesystem::path path_;
+  Temporary tmp_;
   std::ofstream out_;
-  bool committed_ = false;
 };
 
 // The whole file; InputError(path, 0, ...) if it cannot be read.

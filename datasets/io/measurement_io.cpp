@@ -2,7 +2,6 @@
 // which share the row checks; splitting per file would spread those checks.
 #include "datasets/io/measurement_io.h"
 
-#include <unistd.h>
 
 #include <cmath>
 #include <set>
@@ -436,12 +435,10 @@ void WriteMeasurementSet(const fs::path& dir, const MeasurementSet& set) {
 namespace mrloc {
 
 void WriteMeasurementSetAtomic(const fs::path& dir, const MeasurementSet& set) {
-  fs::path tmp = dir;
-  tmp += ".tmp." + std::to_string(::getpid());
-  fs::remove_all(tmp);
-  WriteMeasurementSet(tmp, set);
-  fs::remove_all(dir);
-  fs::rename(tmp, dir);
+  Temporary tmp(dir);
+  fs::remove_all(tmp.path());
+  WriteMeasurementSet(tmp.path(), set);
+  tmp.Commit();
 }
 
 std::string FormatPoseCells(const SE3& T) {

@@ -34,8 +34,17 @@ Eigen::Matrix<double, 3, 2> BearingBasis(const Vec3& tau);
 // τᵀR Σρρ Rᵀτ. nullopt where ProjectPose has none (a bearing of a zero translation).
 std::optional<Covariance> ProjectPoseCovariance(const PoseMeasurement& z, const Mat6& cov, MeasurementType to);
 
-// Empty if `cov` is dim×dim, finite, symmetric (to 1e-9 of its largest entry) and positive
-// definite; otherwise what is wrong, for an error message.
+// The smallest variance a covariance may have in any direction: σ = 1e-12 (a picometre, a
+// picoradian), finer than any sensor; below it the information matrix (≥ 1e24) swamps every other
+// term of a cost in double precision.
+inline constexpr double kMinCovarianceEigenvalue = 1e-24;
+// The largest condition number λmax/λmin a covariance may have: beyond it the matrix is singular
+// in double precision and its inverse meaningless.
+inline constexpr double kMaxCovarianceCondition = 1e15;
+
+// Empty if `cov` is dim×dim, finite, free of subnormal entries, symmetric (to 1e-9 of its largest
+// entry) and positive definite with every eigenvalue ≥ kMinCovarianceEigenvalue and a condition
+// number ≤ kMaxCovarianceCondition; otherwise what is wrong, for an error message.
 std::string CovarianceProblem(const Covariance& cov, int dim);
 
 // The upper triangle row by row, and back (symmetric).

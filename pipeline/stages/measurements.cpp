@@ -159,7 +159,7 @@ MeasurementSet MeasurementStage(ProcessContext& c, int steps, ProcessReport* rep
   const fs::path mdir = c.req.out / "measurements";
   rep->measurements = mdir / "pose";
   std::optional<MeasurementSet> built;
-  const bool cached = c.runner.Cached(
+  c.runner.Cached(
       "measurement set and projections", mdir, c.upstream.Hex(),
       [&](std::vector<std::string>& warnings) {
         built = BuildSet(c, steps, warnings);
@@ -168,7 +168,9 @@ MeasurementSet MeasurementStage(ProcessContext& c, int steps, ProcessReport* rep
           if (v != "pose") WriteMeasurementSetAtomic(mdir / v, ApplyVariant(*built, v));
       },
       [&] { return fs::exists(rep->measurements / "truth.csv"); });
-  MeasurementSet set = cached ? ReadMeasurementSet(rep->measurements) : std::move(*built);
+  // The set as written, whether just built or cached: the estimators then see the same bytes on
+  // a fresh run and a resumed one (the reader normalises quaternions; memory does not).
+  MeasurementSet set = ReadMeasurementSet(rep->measurements);
   rep->inter_robot_rows = static_cast<long>(set.inter_robot.size());
   rep->landmark_rows = static_cast<long>(set.landmark_rows.size());
   rep->truth_rows = set.truth ? static_cast<long>(set.truth->size()) : 0;

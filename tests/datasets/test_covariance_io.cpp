@@ -105,7 +105,20 @@ TEST(CovarianceIo, BadMatricesAndCellsAreErrorsAtTheirLine) {
   EXPECT_NE(Err([&] { ReadMeasurementSet(tmp / "s"); }).find("inter_robot.csv:1: column 'cov_xx'"), std::string::npos);
   // Other trailing columns are still ignored (§2).
   WriteText(file, "k,observer,target,type,x,y,z,qw,qx,qy,qz,d,note\n" + dist + ",lidar\n");
-  EXPECT_EQ(ReadMeasurementSet(tmp / "s").inter_robot[0].cov.size(), 0);
+  EXPECT_EQ(ReadMeasurementSet(tmp / "s").inter_robot[0].cov.size(), 0);  // Numbers that must never pass (issue: hardening): a subnormal cell, a variance whose
+  // information would swamp every cost, one singular in double precision, NaN and inf.
+  WriteText(file, head + dist + Cells({"4.9e-324"}) + "\n");
+  EXPECT_NE(Err([&] { ReadMeasurementSet(tmp / "s"); }).find("inter_robot.csv:2: covariance has a subnormal entry"),
+            std::string::npos);
+  WriteText(file, head + dist + Cells({"1e-30"}) + "\n");
+  EXPECT_NE(Err([&] { ReadMeasurementSet(tmp / "s"); }).find("inter_robot.csv:2: covariance has an eigenvalue 1e-30 below 1e-24"),
+            std::string::npos);
+  WriteText(file, head + bearing + Cells({"1", "0", "1e-18"}) + "\n");
+  EXPECT_NE(Err([&] { ReadMeasurementSet(tmp / "s"); }).find(":2: covariance is numerically singular"), std::string::npos);
+  for (const char* bad : {"nan", "inf", "-inf", "NaN"}) {
+    WriteText(file, head + dist + Cells({bad}) + "\n");
+    EXPECT_NE(Err([&] { ReadMeasurementSet(tmp / "s"); }).find("inter_robot.csv:2: column 'cov_x_x'"), std::string::npos) << bad;
+  }
 }
 
 // The empirical covariance of `errors` (rows), mean removed.

@@ -2,6 +2,7 @@
 // finite differences of each part's tangent coordinates, the checks, the square-root information.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
 #include "estimate/graph/noise.h"
@@ -106,6 +107,25 @@ TEST(Noise, CovarianceProblemNamesWhatIsWrong) {
   Covariance nan = ok;
   nan(1, 1) = std::nan("");
   EXPECT_NE(CovarianceProblem(nan, 3).find("NaN"), std::string::npos);
+  Covariance inf = ok;
+  inf(0, 0) = std::numeric_limits<double>::infinity();
+  EXPECT_NE(CovarianceProblem(inf, 3).find("infinite"), std::string::npos);
+  // Denormal-tiny: a subnormal entry, and a variance so small its information overflows a cost.
+  Covariance subnormal = ok;
+  subnormal(0, 1) = subnormal(1, 0) = std::numeric_limits<double>::denorm_min();
+  EXPECT_NE(CovarianceProblem(subnormal, 3).find("subnormal"), std::string::npos);
+  Covariance tiny = ok * 1e-30;
+  EXPECT_NE(CovarianceProblem(tiny, 3).find("below 1e-24"), std::string::npos);
+  Covariance at_floor = ok * kMinCovarianceEigenvalue;
+  EXPECT_EQ(CovarianceProblem(at_floor, 3), "");
+  // Positive pivots, yet singular in double precision: λ = 1e-20 beside 1.
+  Covariance ill = ok;
+  ill(2, 2) = 1e-20;
+  EXPECT_NE(CovarianceProblem(ill, 3).find("numerically singular"), std::string::npos);
+  // Indefinite with every diagonal entry positive: only the factorization sees it.
+  Covariance hidden = ok;
+  hidden(0, 1) = hidden(1, 0) = 1.5;
+  EXPECT_NE(CovarianceProblem(hidden, 3).find("not positive definite"), std::string::npos);
 }
 
 TEST(Noise, UpperTriangleRoundTripAndSquareRootInformation) {

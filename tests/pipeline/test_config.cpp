@@ -64,6 +64,26 @@ TEST(Config, RejectsUnknownKeysSectionsTypesAndInvalidValues) {
             std::string::npos);
 }
 
+// Numbers that must never pass (issue: hardening): NaN and ±inf in any number of any section, and
+// keys that are not names, are FILE:LINE errors, whatever the option's own check would say.
+TEST(Config, RejectsNonFiniteNumbersAndKeysThatAreNotNames) {
+  test::TempDir tmp;
+  const auto f = tmp / "c.yaml";
+  for (const char* v : {".nan", ".NaN", ".inf", "-.inf", "+.Inf"}) {
+    test::WriteText(f, std::string("simulate:\n  robots: 3\n  speed: ") + v + "\n");
+    EXPECT_EQ(ErrorOf([&] { LoadSimulateOptions(f); }),
+              f.string() + ":3: simulate.speed: must be a finite number, not '" + v + "'");
+    test::WriteText(f, std::string("drpgo:\n  epsilon: ") + v + "\n");
+    EXPECT_EQ(ErrorOf([&] { MakeEstimator("drpgo", f); }),
+              f.string() + ":2: drpgo.epsilon: must be a finite number, not '" + v + "'");
+  }
+  test::WriteText(f, "study:\n  trials: 2\n  estimators: [dr]\n  variants: [pose]\n  bootstrap: 1\n? [a, b]\n: 1\n");
+  EXPECT_NE(ErrorOf([&] { LoadStudyOptions(f); }).find(":6: a key must be a plain name, not a list or a map"),
+            std::string::npos);
+  test::WriteText(f, "simulate:\n  ? {x: 1}\n  : 2\n");
+  EXPECT_NE(ErrorOf([&] { LoadSimulateOptions(f); }).find(":2: a key must be a plain name"), std::string::npos);
+}
+
 TEST(Config, EstimatorSectionsSetOptionsAndReportThem) {
   test::TempDir tmp;
   const auto f = tmp / "c.yaml";
