@@ -204,6 +204,11 @@ void AtomicOutputFile::Commit() {
 
 void WriteFileAtomic(const std::filesystem::path& path, std::string_view content) {
   AtomicOutputFile file(path);
+  if (KillAtThisWrite()) {  // testing only (temporary.h)
+    file.stream().write(content.data(), static_cast<std::streamsize>(content.size() / 2));
+    file.stream().flush();
+    KillMidWrite();
+  }
   file.stream().write(content.data(), static_cast<std::streamsize>(content.size()));
   file.Commit();
 }

@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <atomic>
+#include <cstdlib>
 #include <mutex>
 #include <set>
 #include <stdexcept>
@@ -77,6 +79,20 @@ void Temporary::Commit() {
 }
 
 bool IsTemporaryName(const fs::path& name) { return PidOf(name) >= 0; }
+
+bool KillAtThisWrite() {
+  static const long at = [] {
+    const char* v = std::getenv("MRLOC_KILL_AT_WRITE");
+    return v ? std::strtol(v, nullptr, 10) : 0L;
+  }();
+  static std::atomic<long> writes{0};
+  return at > 0 && ++writes == at;
+}
+
+[[noreturn]] void KillMidWrite() {
+  ::kill(::getpid(), SIGKILL);
+  std::abort();  // not reached
+}
 
 int RemoveOwnTemporaries() {
   Registry& r = TheRegistry();

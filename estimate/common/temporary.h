@@ -29,6 +29,12 @@ class Temporary {
 // Whether `name` is a temporary's: it ends in ".tmp.DIGITS".
 bool IsTemporaryName(const std::filesystem::path& name);
 
+// Testing only (tests/pipeline/test_interrupt.cpp): with MRLOC_KILL_AT_WRITE=N in the
+// environment, true at the N-th atomic write of the process; the writer then writes half its bytes
+// and calls KillMidWrite(), a SIGKILL at the worst moment.
+bool KillAtThisWrite();
+[[noreturn]] void KillMidWrite();
+
 // Removes every registered temporary of this process and blocks any new one: for the interrupt
 // handler, just before the process exits. Returns how many it removed.
 int RemoveOwnTemporaries();

@@ -46,8 +46,8 @@ TEST(FuseOdometry, ConstantTwistGivesTheArcAtEveryStep) {
   for (const FusedIncrement& r : f.rows) {
     const double th = r.robot == 1 ? 0.05 : 0.0, v = r.robot == 1 ? 0.5 : 1.0;
     const Vec3 t = r.T_prev_cur.translation();
-    EXPECT_NEAR(t.x(), th ? v / 0.25 * std::sin(th) : 0.2, 1e-12);
-    EXPECT_NEAR(t.y(), th ? v / 0.25 * (1 - std::cos(th)) : 0.0, 1e-12);
+    EXPECT_NEAR(t.x(), th != 0 ? v / 0.25 * std::sin(th) : 0.2, 1e-12);
+    EXPECT_NEAR(t.y(), th != 0 ? v / 0.25 * (1 - std::cos(th)) : 0.0, 1e-12);
     EXPECT_NEAR(r.T_prev_cur.rotation().Log().z(), th, 1e-12);
     EXPECT_GT(r.cov(0, 0), 0);
   }

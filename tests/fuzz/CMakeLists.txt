@@ -12,8 +12,8 @@ set(MRLOC_FUZZ_TARGETS
   config=mrloc::pipeline
   run=mrloc::pipeline
   camera=mrloc::calib
-  targets=mrloc::calib
-  overhead=mrloc::calib
+  targets=mrloc::datasets
+  overhead=mrloc::datasets
   image_list=mrloc::datasets
   mrclam=mrloc::datasets)
 set(MRLOC_FUZZ_SECONDS 20 CACHE STRING "Seconds each fuzz target runs under ctest")

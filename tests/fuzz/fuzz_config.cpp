@@ -1,6 +1,7 @@
-// The config readers on one YAML file (docs/formats.md §8): the study, simulate, recorded_run and
-// noise sections and every registered estimator's section. Each reader runs on its own; the
-// values in effect that a result writes back are finite.
+// The config readers on one YAML file (docs/formats.md §8): the input's first byte picks the
+// reader (the study, simulate, recorded_run or noise section, or one registered estimator's
+// section, in registry order), the rest is the file. One reader per input keeps an execution near a
+// millisecond. The values in effect that a result writes back are finite.
 #include "datasets/adapters/mrclam.h"
 #include "estimate/common/error.h"
 #include "estimate/registry.h"
@@ -10,22 +11,18 @@
 
 using namespace mrloc;
 
-namespace {
-template <class F>
-void Each(F&& f) {
-  try {
-    f();
-  } catch (const UserError&) {
-  }
-}
-}  // namespace
-
 MRLOC_FUZZ_TARGET {
-  const auto file = fuzz::WriteOne(data, size, "config.yaml");
-  Each([&] { fuzz::RequireFinite(StudyOptionsYaml(LoadStudyOptions(file)), "study"); });
-  Each([&] { fuzz::RequireFinite(SimulateOptionsYaml(LoadSimulateOptions(file)), "simulate"); });
-  Each([&] { fuzz::RequireFinite(RecordedRunOptionsYaml(LoadRecordedRunOptions(file)), "recorded_run"); });
-  Each([&] { fuzz::RequireFinite(MrclamNoiseYaml(LoadMrclamNoise(file)), "noise"); });
-  for (const EstimatorEntry& e : Estimators())
-    Each([&] { fuzz::RequireFinite(MakeEstimator(std::string(e.name), file).options_yaml, e.name); });
+  if (size == 0) return;
+  const auto file = fuzz::WriteOne(data + 1, size - 1, "config.yaml");
+  const std::size_t n = 4 + Estimators().size();
+  switch (const std::size_t pick = data[0] % n) {
+    case 0: fuzz::RequireFinite(StudyOptionsYaml(LoadStudyOptions(file)), "study"); break;
+    case 1: fuzz::RequireFinite(SimulateOptionsYaml(LoadSimulateOptions(file)), "simulate"); break;
+    case 2: fuzz::RequireFinite(RecordedRunOptionsYaml(LoadRecordedRunOptions(file)), "recorded_run"); break;
+    case 3: fuzz::RequireFinite(MrclamNoiseYaml(LoadMrclamNoise(file)), "noise"); break;
+    default: {
+      const EstimatorEntry& e = Estimators()[pick - 4];
+      fuzz::RequireFinite(MakeEstimator(std::string(e.name), file).options_yaml, e.name);
+    }
+  }
 }

@@ -2,7 +2,7 @@
 """Writes the fuzz targets' seed corpora, corpus/<target>/, from mrloc's test data (tests/data,
 datasets/sample). Files are cut to their first lines so that seeds stay small; multi-file inputs
 are archives of "@@ NAME" sections (fuzz_util.h). Run from anywhere: python3 make_corpus.py."""
-import pathlib, shutil
+import pathlib, re
 
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
@@ -96,13 +96,25 @@ robots:
     return archive([("run.yaml", text), ("odometry.csv", odo), ("gyro.csv", gyro), ("vo.csv", vo), ("truth.csv", truth)])
 
 
+# fuzz_config's readers, by the input's first byte: the four sections, then the estimators in
+# registry order (estimate/registry.cpp).
+READERS = ["study", "simulate", "recorded_run", "noise", "dr", "drpgo", "drpgo-cov", "depgo", "rpgo", "epgo", "iekf",
+           "mrpt", "dmap", "dmap-approx", "ekf", "ci-ekf", "sci-ekf"]
+
+
 def configs():
-    out = {}
+    files = {}
     for p in sorted((ROOT / "configs").rglob("*.yaml")):
-        out[p.relative_to(ROOT / "configs").as_posix().replace("/", "_")] = p.read_text()
+        files[p.relative_to(ROOT / "configs").as_posix().replace("/", "_")] = p.read_text()
     for p in sorted((DATA / "study").glob("*.yaml")):
-        out["test_" + p.name] = p.read_text()
-    out["noise.yaml"] = "noise:\n  k_wheel: 1e-4\n  k_yaw: 1e-4\n  robot_range_sigma: 0.05\n"
+        files["test_" + p.name] = p.read_text()
+    files["noise.yaml"] = "noise:\n  k_wheel: 1e-4\n  k_yaw: 1e-4\n  robot_range_sigma: 0.05\n"
+    out = {}
+    for name, text in files.items():
+        sections = set(re.findall(r"^([A-Za-z][\w-]*)(?:@[\w-]+)?:", text, re.M))
+        for i, reader in enumerate(READERS):
+            if reader in sections:
+                out[f"{name}.{reader}"] = bytes([i]) + text.encode()
     return out
 
 
@@ -132,9 +144,13 @@ SEEDS = {
 
 for target, seeds in SEEDS.items():
     d = HERE / "corpus" / target
-    if d.exists():
-        shutil.rmtree(d)
-    d.mkdir(parents=True)
+    d.mkdir(parents=True, exist_ok=True)
+    for old in d.iterdir():
+        if not old.name.startswith("finding_"):  # inputs that found a bug stay (docs/testing.md)
+            old.unlink()
     for name, text in seeds.items():
-        (d / name).write_text(text)
+        if isinstance(text, bytes):
+            (d / name).write_bytes(text)
+        else:
+            (d / name).write_text(text)
     print(f"{target}: {len(seeds)} seeds")

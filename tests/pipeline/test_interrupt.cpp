@@ -29,8 +29,9 @@ using test::ReadText;
 using test::TempDir;
 using test::WriteText;
 
-// Starts `mrloc args` with stdout and stderr to `log`.
-pid_t Spawn(const std::vector<std::string>& args, const fs::path& log) {
+// Starts `mrloc args` with stdout and stderr to `log`, and `env` ("NAME=VALUE") added to the
+// environment.
+pid_t Spawn(const std::vector<std::string>& args, const fs::path& log, std::vector<std::string> env = {}) {
   std::vector<std::string> argv_s = {MRLOC_BINARY};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
@@ -41,8 +42,12 @@ pid_t Spawn(const std::vector<std::string>& args, const fs::path& log) {
   posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&fa, 1, 2);
   posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+  std::vector<char*> envp;
+  for (char** e = environ; *e; ++e) envp.push_back(*e);
+  for (std::string& e : env) envp.push_back(e.data());
+  envp.push_back(nullptr);
   pid_t pid = -1;
-  const int rc = posix_spawn(&pid, MRLOC_BINARY, &fa, nullptr, argv.data(), environ);
+  const int rc = posix_spawn(&pid, MRLOC_BINARY, &fa, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&fa);
   EXPECT_EQ(rc, 0) << "cannot start " << MRLOC_BINARY;
   return pid;
@@ -208,6 +213,28 @@ TEST_P(Interrupted, SigkillAtRandomPointsThenRerunWritesTheUninterruptedBytes) {
     const std::string y = ReadText(tmp / "out/batch.yaml");
     EXPECT_EQ(CountOf(y, "runs_done") + CountOf(y, "runs_skipped_as_already_done"), 8 * 2 * 3) << y;
   }
+}
+
+// Killed in the middle of an atomic write (MRLOC_KILL_AT_WRITE, estimate/common/temporary.h: half
+// the bytes written, then SIGKILL), at a random one of the first 60 writes, 6 times, then run to
+// the end: the same as above. This is the test that fails when writes are not atomic: the killed
+// write's half file is then taken as done.
+TEST_P(Interrupted, SigkillInTheMiddleOfAWriteThenRerunWritesTheUninterruptedBytes) {
+  const Scenario s = Scenarios()[GetParam()];
+  TempDir tmp;
+  RunToEnd(WithOut(s.args, tmp / "ref"), tmp / "ref.log");
+  std::mt19937 rng(static_cast<unsigned>(29 + GetParam()));
+  std::uniform_int_distribution<int> write(1, 60);
+  int killed = 0;
+  for (int kill = 0; kill < 6; ++kill) {
+    const int status = WaitFor(Spawn(WithOut(s.args, tmp / "out"), tmp / "killed.log",
+                                     {"MRLOC_KILL_AT_WRITE=" + std::to_string(write(rng))}));
+    killed += WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;
+  }
+  EXPECT_GE(killed, 1) << "no write was interrupted";
+  RunToEnd(WithOut(s.args, tmp / "out"), tmp / "out.log");
+  EXPECT_EQ(Temporaries(tmp / "out"), std::vector<std::string>{});
+  ExpectSameTrees(tmp / "ref", tmp / "out");
 }
 
 // Ctrl-C: status 130, one line naming the interrupt, no temporary; the rerun completes the output.
