@@ -20,7 +20,18 @@ namespace {
 struct Row {
   std::vector<double> v;
   long line = 0;
+  // Cell i as a subject number or barcode: a whole number within ±1e9, else an InputError at the
+  // row (a double out of int's range would be undefined behaviour to convert).
+  int Id(const fs::path& path, std::size_t i) const {
+    if (v[i] != std::floor(v[i]) || std::abs(v[i]) > 1e9)
+      throw InputError(path, line, "column " + std::to_string(i + 1) + " must be a whole number (a subject or barcode)");
+    return static_cast<int>(v[i]);
+  }
 };
+
+// The most steps an imported run may have: 1e6 (2.3 days at dt = 0.2 s; MR.CLAM's runs have
+// about 4,500). Beyond it a time stamp is more likely wrong than the run that long.
+constexpr double kMaxSteps = 1e6;
 
 // Whitespace-separated numbers; '#' lines and blank lines skipped. A malformed last line with no
 // newline after it is a file cut short while recording: it is dropped and counted in *truncated.
@@ -217,7 +228,7 @@ void ReadSightings(const fs::path& dataset, int R, const std::map<int, int>& sub
       continue;
     }
     for (const Row& row : ReadTable(mf, 4, &rep.truncated_lines)) {
-      const int barcode = static_cast<int>(row.v[1]);
+      const int barcode = row.Id(mf, 1);
       const auto it = subject_of.find(barcode);
       if (it == subject_of.end()) { ++rep.unknown_barcodes; continue; }
       const int s = it->second;
@@ -347,11 +358,12 @@ MrclamImportReport ImportMrclam(const fs::path& dataset, const fs::path& out, co
   rep.robots = R;
   // Barcodes: subject → barcode; robots are subjects 1..R, landmarks the others.
   std::map<int, int> subject_of;
-  for (const Row& r : ReadTable(dataset / "Barcodes.dat", 2)) subject_of[static_cast<int>(r.v[1])] = static_cast<int>(r.v[0]);
+  for (const Row& r : ReadTable(dataset / "Barcodes.dat", 2))
+    subject_of[r.Id(dataset / "Barcodes.dat", 1)] = r.Id(dataset / "Barcodes.dat", 0);
   std::map<int, std::array<double, 4>> landmarks;
   if (fs::exists(dataset / "Landmark_Groundtruth.dat", ec))
     for (const Row& r : ReadTable(dataset / "Landmark_Groundtruth.dat", 5))
-      landmarks[static_cast<int>(r.v[0])] = {r.v[1], r.v[2], r.v[3], r.v[4]};
+      landmarks[r.Id(dataset / "Landmark_Groundtruth.dat", 0)] = {r.v[1], r.v[2], r.v[3], r.v[4]};
   else
     rep.warnings.push_back("no Landmark_Groundtruth.dat: landmark positions unknown, landmark sightings dropped");
 
@@ -372,6 +384,9 @@ MrclamImportReport ImportMrclam(const fs::path& dataset, const fs::path& out, co
   WriteFileAtomic(out / "data" / "ground_truth.csv", gt);
   if (!(t_end > t_start + o.dt)) throw InputError(dataset, 0, "the robots' odometry and truth do not overlap in time");
   rep.t_start = t_start;
+  if ((t_end - t_start) / o.dt > kMaxSteps)
+    throw InputError(dataset, 0, "the robots' common time span, " + FormatDouble(t_end - t_start) + " s, is more than " +
+                                     FormatDouble(kMaxSteps) + " steps of dt: a time stamp is likely wrong");
   rep.steps = static_cast<int>(std::floor((t_end - t_start) / o.dt + 1e-9)) + 1;
   rep.t_end = t_start + (rep.steps - 1) * o.dt;
 

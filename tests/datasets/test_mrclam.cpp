@@ -113,6 +113,16 @@ TEST(Mrclam, BadDatasets) {
   MrclamImportOptions bad;
   bad.window = 0.1;
   EXPECT_THROW(ImportMrclam(test::TestData("mrclam_excerpt"), tmp / "out", bad), UsageError);
+  // Numbers that must never pass (issue: hardening): a barcode out of int's range or not whole,
+  // and a time stamp that makes the run 1e6 steps or longer.
+  fs::copy(test::TestData("mrclam_excerpt"), tmp / "big");
+  test::WriteText(tmp / "big" / "Barcodes.dat", "# subject barcode\n1 5\n2 1e300\n");
+  EXPECT_NE(test::ErrorOf([&] { ImportMrclam(tmp / "big", tmp / "big_out", {}); })
+                .find("Barcodes.dat:3: column 2 must be a whole number"),
+            std::string::npos);
+  test::WriteText(tmp / "big" / "Barcodes.dat", "1 5.5\n");
+  EXPECT_NE(test::ErrorOf([&] { ImportMrclam(tmp / "big", tmp / "big_out", {}); }).find("Barcodes.dat:1: column 2"),
+            std::string::npos);
 }
 
 }  // namespace

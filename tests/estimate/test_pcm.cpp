@@ -99,14 +99,29 @@ TEST(Pcm, LoopStatisticIsChiSquareOnInliers) {
 // With 30 % planted uniform outliers (no two of them agree), PCM's final sets leave out exactly the
 // planted rows, and rpgo with PCM ends where rpgo on the inliers does. (Flipped rows of one pair
 // at nearby steps do agree with each other, and can outnumber the pair's inliers: PCM keeps
-// the largest consistent set, not the true one; docs/estimators.md.)
+// the largest consistent set, not the true one; docs/estimators.md.) This holds when the inliers
+// of every pair are themselves consistent, which the test checks first: at the 0.999 quantile an
+// inlier pair exceeds the threshold now and then (seed 6 here; seed 2 with clang's floating
+// point), and then the largest consistent set rightly leaves one of them out.
 TEST(Pcm, FinalSetsAreThePlantedInliersAndRpgoEndsAtLeastSquaresOnThem) {
-  for (std::uint64_t seed : {1, 2}) {
+  const double threshold = ChiSquareQuantile(0.999, 6);
+  int checked = 0;
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
     const MeasurementSet s = Simulate(PoseSet(0.3), seed);
     std::set<long> planted;
     for (const OutlierRow& o : *s.outliers) planted.insert(o.line);
     PairwiseConsistency pcm(0.999, 40);
     FeedAllSteps(s, &pcm);
+    bool inliers_agree = true;
+    for (std::size_t i = 0; i < s.inter_robot.size(); ++i)
+      for (std::size_t j = i + 1; j < s.inter_robot.size(); ++j) {
+        const InterRobotRow &ra = s.inter_robot[i], &rb = s.inter_robot[j];
+        if (planted.count(ra.source_line) || planted.count(rb.source_line)) continue;
+        if (std::minmax(ra.observer, ra.target) != std::minmax(rb.observer, rb.target)) continue;
+        inliers_agree &= pcm.LoopDistanceSquared(ra, rb) <= threshold;
+      }
+    if (!inliers_agree) continue;
+    ++checked;
     EXPECT_EQ(pcm.Outliers(), planted) << "seed " << seed;
 
     RpgoOptions o;
@@ -135,6 +150,7 @@ TEST(Pcm, FinalSetsAreThePlantedInliersAndRpgoEndsAtLeastSquaresOnThem) {
       EXPECT_LT((ea.estimates.at({robot, K}).translation() - eb.estimates.at({robot, K}).translation()).norm(), 1e-6)
           << "epgo, seed " << seed << " robot " << robot;
   }
+  EXPECT_GE(checked, 4) << "too few seeds whose inliers all agree";
 }
 
 // drpgo's PCM is distributed: each robot decides its pairs from its own odometry and the chains in

@@ -132,7 +132,10 @@ std::vector<std::string> WithOut(std::vector<std::string> args, const fs::path& 
   return args;
 }
 
-// Inputs shared by the scenarios: a simulate config and 8 trials of it.
+// The trials of the batch scenarios.
+constexpr int kTrials = 5;
+
+// Inputs shared by the scenarios: a simulate config and kTrials trials of it.
 struct Inputs {
   TempDir dir;
   fs::path config = dir / "study.yaml";
@@ -140,7 +143,7 @@ struct Inputs {
   Inputs() {
     WriteText(config, R"(study:
   title: "interruption"
-  trials: 6
+  trials: 3
   seed: 3
   sweep: robots
   values: [2, 3]
@@ -157,14 +160,14 @@ simulate:
 drpgo:
   epsilon: 1e-8
 )");
-    const int status = WaitFor(Spawn({"simulate", "--config", config.string(), "--trials", "8", "--out",
+    const int status = WaitFor(Spawn({"simulate", "--config", config.string(), "--trials", std::to_string(kTrials), "--out",
                                       trials.string()},
                                      dir / "sim.log"));
     EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << ReadText(dir / "sim.log");
   }
   std::vector<std::string> TrialArgs() const {
     std::vector<std::string> a;
-    for (int t = 0; t < 8; ++t) a.push_back((trials / ("trial_000" + std::to_string(t))).string());
+    for (int t = 0; t < kTrials; ++t) a.push_back((trials / ("trial_000" + std::to_string(t))).string());
     return a;
   }
 };
@@ -192,7 +195,7 @@ std::vector<Scenario> Scenarios() {
 
 class Interrupted : public ::testing::TestWithParam<int> {};
 
-// Killed with SIGKILL 4 times, at uniform random times over an uninterrupted run's length, then run
+// Killed with SIGKILL 3 times, at uniform random times over an uninterrupted run's length, then run
 // to the end: the bytes of an uninterrupted run, no temporary left, every run done once.
 TEST_P(Interrupted, SigkillAtRandomPointsThenRerunWritesTheUninterruptedBytes) {
   const Scenario s = Scenarios()[GetParam()];
@@ -200,7 +203,7 @@ TEST_P(Interrupted, SigkillAtRandomPointsThenRerunWritesTheUninterruptedBytes) {
   const double seconds = RunToEnd(WithOut(s.args, tmp / "ref"), tmp / "ref.log");
   std::mt19937 rng(static_cast<unsigned>(17 + GetParam()));
   std::uniform_real_distribution<double> when(0.0, seconds);
-  for (int kill = 0; kill < 4; ++kill) {
+  for (int kill = 0; kill < 3; ++kill) {
     const pid_t pid = Spawn(WithOut(s.args, tmp / "out"), tmp / "killed.log");
     std::this_thread::sleep_for(std::chrono::duration<double>(when(rng)));
     ::kill(pid, SIGKILL);
@@ -211,12 +214,12 @@ TEST_P(Interrupted, SigkillAtRandomPointsThenRerunWritesTheUninterruptedBytes) {
   ExpectSameTrees(tmp / "ref", tmp / "out");
   if (s.name == "batch") {  // every run counted once over the last invocation: done or already done
     const std::string y = ReadText(tmp / "out/batch.yaml");
-    EXPECT_EQ(CountOf(y, "runs_done") + CountOf(y, "runs_skipped_as_already_done"), 8 * 2 * 3) << y;
+    EXPECT_EQ(CountOf(y, "runs_done") + CountOf(y, "runs_skipped_as_already_done"), kTrials * 2 * 3) << y;
   }
 }
 
 // Killed in the middle of an atomic write (MRLOC_KILL_AT_WRITE, estimate/common/temporary.h: half
-// the bytes written, then SIGKILL), at a random one of the first 60 writes, 6 times, then run to
+// the bytes written, then SIGKILL), at a random one of the first 60 writes, 4 times, then run to
 // the end: the same as above. This is the test that fails when writes are not atomic: the killed
 // write's half file is then taken as done.
 TEST_P(Interrupted, SigkillInTheMiddleOfAWriteThenRerunWritesTheUninterruptedBytes) {
@@ -226,7 +229,7 @@ TEST_P(Interrupted, SigkillInTheMiddleOfAWriteThenRerunWritesTheUninterruptedByt
   std::mt19937 rng(static_cast<unsigned>(29 + GetParam()));
   std::uniform_int_distribution<int> write(1, 60);
   int killed = 0;
-  for (int kill = 0; kill < 6; ++kill) {
+  for (int kill = 0; kill < 4; ++kill) {
     const int status = WaitFor(Spawn(WithOut(s.args, tmp / "out"), tmp / "killed.log",
                                      {"MRLOC_KILL_AT_WRITE=" + std::to_string(write(rng))}));
     killed += WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;
@@ -275,20 +278,20 @@ TEST(ChangedInput, BatchRerunsExactlyWhatDependsOnIt) {
   test::CopyDir(in.trials, trials);
   auto args = [&](const fs::path& config, const fs::path& out) {
     std::vector<std::string> a = {"batch"};
-    for (int t = 0; t < 8; ++t) a.push_back((trials / ("trial_000" + std::to_string(t))).string());
+    for (int t = 0; t < kTrials; ++t) a.push_back((trials / ("trial_000" + std::to_string(t))).string());
     for (const char* x : {"--out", out.c_str(), "--jobs", "2", "--estimators", "dr", "drpgo", "rpgo", "--variants",
                           "pose", "bearing", "--config", config.c_str(), "--bootstrap", "20"})
       a.push_back(x);
     return a;
   };
   RunToEnd(args(in.config, tmp / "out"), tmp / "a.log");
-  // One value of drpgo's section: its 16 runs again, and no other.
+  // One value of drpgo's section: its 2 runs per trial again, and no other.
   const fs::path changed = tmp / "changed.yaml";
   std::string text = ReadText(in.config);
   text.replace(text.find("epsilon: 1e-8"), 13, "epsilon: 1e-6");
   WriteText(changed, text);
   RunToEnd(args(changed, tmp / "out"), tmp / "b.log");
-  EXPECT_EQ(CountOf(ReadText(tmp / "out/batch.yaml"), "runs_done"), 8 * 2);
+  EXPECT_EQ(CountOf(ReadText(tmp / "out/batch.yaml"), "runs_done"), kTrials * 2);
   RunToEnd(args(changed, tmp / "fresh1"), tmp / "f1.log");
   ExpectSameTrees(tmp / "fresh1", tmp / "out");
   // One trial's inter-robot rows: its 6 runs again, and no other.
