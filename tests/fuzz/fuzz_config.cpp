@@ -16,7 +16,7 @@ MRLOC_FUZZ_TARGET {
   const auto file = fuzz::WriteOne(data + 1, size - 1, "config.yaml");
   const std::size_t n = 4 + Estimators().size();
   switch (const std::size_t pick = data[0] % n) {
-    case 0: fuzz::RequireFinite(StudyOptionsYaml(LoadStudyOptions(file)), "study"); break;
+    case 0: LoadStudyOptions(file); break;  // whole numbers and strings only: a title may say "inf"
     case 1: fuzz::RequireFinite(SimulateOptionsYaml(LoadSimulateOptions(file)), "simulate"); break;
     case 2: fuzz::RequireFinite(RecordedRunOptionsYaml(LoadRecordedRunOptions(file)), "recorded_run"); break;
     case 3: fuzz::RequireFinite(MrclamNoiseYaml(LoadMrclamNoise(file)), "noise"); break;

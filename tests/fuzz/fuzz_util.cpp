@@ -89,9 +89,19 @@ void Require(bool ok, std::string_view what) {
 }
 
 void RequireFinite(std::string_view text, std::string_view what) {
-  for (std::string_view bad : {"nan", "NaN", "inf", "Inf"})
-    if (text.find(bad) != std::string_view::npos)
-      Finding(std::string(what) + " holds '" + std::string(bad) + "':\n" + std::string(text.substr(0, 2000)));
+  // Whole tokens only, as mrloc's writers print a non-finite double (std::to_chars, YAML): a word
+  // such as "info" in a name is not a number.
+  std::size_t i = 0;
+  while (i < text.size()) {
+    std::size_t j = i;
+    while (j < text.size() && std::string_view(" \t\n\r,:[]{}\"").find(text[j]) == std::string_view::npos) ++j;
+    std::string_view token = text.substr(i, j - i);
+    if (!token.empty() && (token[0] == '-' || token[0] == '+')) token.remove_prefix(1);
+    if (!token.empty() && token[0] == '.') token.remove_prefix(1);
+    for (std::string_view bad : {"nan", "NaN", "NAN", "inf", "Inf", "INF", "infinity"})
+      if (token == bad) Finding(std::string(what) + " holds '" + std::string(bad) + "':\n" + std::string(text.substr(0, 2000)));
+    i = j + 1;
+  }
 }
 
 void RequirePose(const SE3& T, std::string_view what) {
