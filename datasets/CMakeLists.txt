@@ -14,6 +14,7 @@ add_library(mrloc_datasets
   odometry/fusion.cpp
   sim/recorded_run.cpp
   adapters/mrclam.cpp
+  adapters/mrclam_table.cpp
 )
 add_library(mrloc::datasets ALIAS mrloc_datasets)
 target_link_libraries(mrloc_datasets PUBLIC mrloc::estimate mrloc::detect mrloc::calib opencv_core

@@ -11,11 +11,11 @@
 #include <thread>
 
 #include "datasets/io/csv.h"
-#include "estimate/common/temporary.h"
 #include "datasets/io/measurement_io.h"
 #include "datasets/io/outlier_io.h"
 #include "datasets/sim/simulator.h"
 #include "estimate/common/error.h"
+#include "estimate/common/temporary.h"
 #include "estimate/graph/project.h"
 #include "datasets/io/covariance_io.h"
 #include "evaluate/consistency.h"

@@ -12,10 +12,10 @@
 #include <tuple>
 
 #include "datasets/io/csv.h"
-#include "estimate/common/temporary.h"
 #include "datasets/io/measurement_io.h"
 #include "datasets/sim/simulator.h"
 #include "estimate/common/error.h"
+#include "estimate/common/temporary.h"
 #include "evaluate/errors.h"
 #include "evaluate/plot.h"
 #include "pipeline/batch.h"

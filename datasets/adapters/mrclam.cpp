@@ -3,77 +3,24 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdlib>
-#include <fstream>
-#include <iterator>
 #include <map>
 #include <sstream>
 
+#include "datasets/adapters/mrclam_table.h"
 #include "datasets/io/covariance_io.h"
 #include "datasets/io/csv.h"
 #include "estimate/common/error.h"
 
 namespace mrloc {
 namespace fs = std::filesystem;
+using mrclam::InTimeOrder;
+using mrclam::ReadTable;
+using mrclam::Row;
 namespace {
-
-struct Row {
-  std::vector<double> v;
-  long line = 0;
-  // Cell i as a subject number or barcode: a whole number within ±1e9, else an InputError at the
-  // row (a double out of int's range would be undefined behaviour to convert).
-  int Id(const fs::path& path, std::size_t i) const {
-    if (v[i] != std::floor(v[i]) || std::abs(v[i]) > 1e9)
-      throw InputError(path, line, "column " + std::to_string(i + 1) + " must be a whole number (a subject or barcode)");
-    return static_cast<int>(v[i]);
-  }
-};
 
 // The most steps an imported run may have: 1e6 (2.3 days at dt = 0.2 s; MR.CLAM's runs have
 // about 4,500). Beyond it a time stamp is more likely wrong than the run that long.
 constexpr double kMaxSteps = 1e6;
-
-// Whitespace-separated numbers; '#' lines and blank lines skipped. A malformed last line with no
-// newline after it is a file cut short while recording: it is dropped and counted in *truncated.
-// Any other malformed line is an error.
-std::vector<Row> ReadTable(const fs::path& path, size_t columns, long* truncated = nullptr) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "cannot open file");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  std::istringstream lines(text);
-  const bool ends_with_newline = !text.empty() && text.back() == '\n';
-  std::vector<Row> rows;
-  std::string line;
-  long n = 0;
-  while (std::getline(lines, line)) {
-    ++n;
-    const bool cut_short = !ends_with_newline && lines.peek() == std::char_traits<char>::eof();
-    const auto first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos || line[first] == '#') continue;
-    Row r;
-    r.line = n;
-    const char* p = line.c_str();
-    char* end = nullptr;
-    for (;;) {
-      const double x = std::strtod(p, &end);
-      if (end == p) break;
-      r.v.push_back(x);
-      p = end;
-    }
-    while (*p == ' ' || *p == '\t' || *p == '\r') ++p;
-    if (*p != '\0' || r.v.size() < columns) {
-      if (cut_short && truncated) {
-        ++*truncated;
-        break;
-      }
-      throw InputError(path, n, "expected " + std::to_string(columns) + " numbers separated by whitespace");
-    }
-    for (double x : r.v)
-      if (!std::isfinite(x)) throw InputError(path, n, "values must be finite");
-    rows.push_back(r);
-  }
-  return rows;
-}
 
 struct Track {  // a robot's Vicon truth: times and poses
   std::vector<double> t;
@@ -129,42 +76,6 @@ void MrclamImportOptions::Validate() const {
 }
 
 namespace {
-
-// The rows of a recorded stream in time order. A row whose time steps back is a recording fault
-// (some MR.CLAM files start with a row later than the next ones): the fewer of the rows that a
-// forward pass (drop rows earlier than the last kept) or a backward pass (drop rows later than
-// the next kept) leaves out are dropped, counted in *dropped, and named by FILE:LINE in
-// *warnings. More than `max_fraction` of the rows (and more than 2) out of order is an InputError.
-std::vector<Row> InTimeOrder(const fs::path& file, const std::vector<Row>& rows, double max_fraction, long* dropped,
-                             std::vector<std::string>* warnings) {
-  std::vector<bool> fwd(rows.size(), true), bwd(rows.size(), true);
-  long n_fwd = 0, n_bwd = 0;
-  double last = -1e300;
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    if (rows[i].v[0] < last) { fwd[i] = false; ++n_fwd; }
-    else last = rows[i].v[0];
-  }
-  double next = 1e300;
-  for (std::size_t i = rows.size(); i-- > 0;) {
-    if (rows[i].v[0] > next) { bwd[i] = false; ++n_bwd; }
-    else next = rows[i].v[0];
-  }
-  const std::vector<bool>& keep = n_bwd < n_fwd ? bwd : fwd;
-  const long n = std::min(n_fwd, n_bwd);
-  if (static_cast<double>(n) > std::max(2.0, max_fraction * static_cast<double>(rows.size())))
-    throw InputError(file, 0, std::to_string(n) + " of " + std::to_string(rows.size()) +
-                                  " rows are out of time order, more than the " + FormatDouble(100 * max_fraction) +
-                                  " % (max_out_of_order, at least 2 rows) a recording fault explains");
-  std::vector<Row> out;
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    if (keep[i]) out.push_back(rows[i]);
-    else warnings->push_back(file.string() + ":" + std::to_string(rows[i].line) + ": time " +
-                             FormatDouble(rows[i].v[0]) + " s is out of order (row dropped)");
-  }
-  *dropped += n;
-  return out;
-}
-
 
 // One robot's odometry → data/robots/I/odometry.csv (later duplicate times dropped); its Vicon
 // track into *tr and *gt. Returns the odometry's time span.
@@ -358,12 +269,11 @@ MrclamImportReport ImportMrclam(const fs::path& dataset, const fs::path& out, co
   rep.robots = R;
   // Barcodes: subject → barcode; robots are subjects 1..R, landmarks the others.
   std::map<int, int> subject_of;
-  for (const Row& r : ReadTable(dataset / "Barcodes.dat", 2))
-    subject_of[r.Id(dataset / "Barcodes.dat", 1)] = r.Id(dataset / "Barcodes.dat", 0);
+  const fs::path barcodes = dataset / "Barcodes.dat", landmark_file = dataset / "Landmark_Groundtruth.dat";
+  for (const Row& r : ReadTable(barcodes, 2)) subject_of[r.Id(barcodes, 1)] = r.Id(barcodes, 0);
   std::map<int, std::array<double, 4>> landmarks;
-  if (fs::exists(dataset / "Landmark_Groundtruth.dat", ec))
-    for (const Row& r : ReadTable(dataset / "Landmark_Groundtruth.dat", 5))
-      landmarks[r.Id(dataset / "Landmark_Groundtruth.dat", 0)] = {r.v[1], r.v[2], r.v[3], r.v[4]};
+  if (fs::exists(landmark_file, ec))
+    for (const Row& r : ReadTable(landmark_file, 5)) landmarks[r.Id(landmark_file, 0)] = {r.v[1], r.v[2], r.v[3], r.v[4]};
   else
     rep.warnings.push_back("no Landmark_Groundtruth.dat: landmark positions unknown, landmark sightings dropped");
 

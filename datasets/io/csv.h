@@ -4,13 +4,13 @@
 #pragma once
 
 #include <filesystem>
-
-#include "estimate/common/temporary.h"
 #include <fstream>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "estimate/common/temporary.h"
 
 namespace mrloc {
 

@@ -2,7 +2,6 @@
 // which share the row checks; splitting per file would spread those checks.
 #include "datasets/io/measurement_io.h"
 
-
 #include <cmath>
 #include <set>
 #include <sstream>

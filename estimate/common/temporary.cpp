@@ -42,7 +42,6 @@ long PidOf(const fs::path& name) {
 }
 
 bool Running(long pid) {
-  if (pid == static_cast<long>(::getpid())) return true;  // ours are registered; see below
   return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
 }
 

@@ -1,4 +1,4 @@
-// The temporaries of atomic writes (docs/formats.md §0, "Interruption"): a file or directory is
+// The temporaries of atomic writes (docs/formats.md §1, "Interruption"): a file or directory is
 // written as TARGET.tmp.PID beside its target and renamed into place when whole, so that a reader,
 // or a resumed command, sees all of it or none. Every live temporary of this process is
 // registered, so that an interrupt (SIGINT, SIGTERM) removes them before the process exits; those

@@ -3,7 +3,6 @@
 #include <cmath>
 #include <sstream>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
 #include "estimate/common/check.h"
@@ -69,12 +68,9 @@ std::string CovarianceProblem(const Covariance& cov, int dim) {
     if (std::fpclassify(cov.data()[i]) == FP_SUBNORMAL) return "covariance has a subnormal entry (below 2.2e-308)";
   const double scale = cov.cwiseAbs().maxCoeff();
   if ((cov - cov.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale) return "covariance is not symmetric";
-  Eigen::LLT<Eigen::MatrixXd> llt(Eigen::MatrixXd(cov).selfadjointView<Eigen::Lower>());
-  if (llt.info() != Eigen::Success || !(scale > 0)) return "covariance is not positive definite";
-  const Eigen::VectorXd d = Eigen::MatrixXd(llt.matrixL()).diagonal();
-  if (!(d.minCoeff() > 0)) return "covariance is not positive definite";
   const Eigen::VectorXd lambda = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(
       Eigen::MatrixXd(cov), Eigen::EigenvaluesOnly).eigenvalues();  // ascending
+  if (!(lambda(0) > 0)) return "covariance is not positive definite";
   if (!(lambda(0) >= kMinCovarianceEigenvalue)) {
     why << "covariance has an eigenvalue " << lambda(0) << " below " << kMinCovarianceEigenvalue
         << " (a standard deviation under 1e-12)";

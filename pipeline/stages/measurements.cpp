@@ -158,14 +158,13 @@ MeasurementSet MeasurementStage(ProcessContext& c, int steps, ProcessReport* rep
     if (!f->empty()) c.upstream.File(run.Path(*f));
   const fs::path mdir = c.req.out / "measurements";
   rep->measurements = mdir / "pose";
-  std::optional<MeasurementSet> built;
   c.runner.Cached(
       "measurement set and projections", mdir, c.upstream.Hex(),
       [&](std::vector<std::string>& warnings) {
-        built = BuildSet(c, steps, warnings);
-        WriteMeasurementSetAtomic(rep->measurements, *built);
+        const MeasurementSet built = BuildSet(c, steps, warnings);
+        WriteMeasurementSetAtomic(rep->measurements, built);
         for (const auto& v : c.req.variants)
-          if (v != "pose") WriteMeasurementSetAtomic(mdir / v, ApplyVariant(*built, v));
+          if (v != "pose") WriteMeasurementSetAtomic(mdir / v, ApplyVariant(built, v));
       },
       [&] { return fs::exists(rep->measurements / "truth.csv"); });
   // The set as written, whether just built or cached: the estimators then see the same bytes on

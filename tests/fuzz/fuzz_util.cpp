@@ -39,6 +39,15 @@ void WriteFile(const fs::path& path, std::string_view bytes) {
   if (!out) Finding("cannot write the scratch file " + path.string());
 }
 
+// The start of the first line at or after `pos` that begins "@@ ", or in.size().
+std::size_t NextHeader(std::string_view in, std::size_t pos) {
+  while (pos < in.size() && in.compare(pos, 3, "@@ ") != 0) {
+    const std::size_t nl = in.find('\n', pos);
+    pos = nl == std::string_view::npos ? in.size() : nl + 1;
+  }
+  return pos;
+}
+
 }  // namespace
 
 fs::path FreshScratch() {
@@ -58,21 +67,11 @@ fs::path WriteOne(const std::uint8_t* data, std::size_t size, const std::string&
 fs::path WriteArchive(const std::uint8_t* data, std::size_t size, const std::vector<std::string>& allowed) {
   const fs::path dir = FreshScratch();
   const std::string_view in(reinterpret_cast<const char*>(data), size);
-  std::size_t pos = 0;
-  // Skip to the first "@@ " line.
-  while (pos < in.size() && in.compare(pos, 3, "@@ ") != 0) {
-    const std::size_t nl = in.find('\n', pos);
-    pos = nl == std::string_view::npos ? in.size() : nl + 1;
-  }
-  while (pos < in.size()) {
+  for (std::size_t pos = NextHeader(in, 0); pos < in.size();) {
     const std::size_t name_end = std::min(in.find('\n', pos), in.size());
     const std::string name(in.substr(pos + 3, name_end - pos - 3));
-    std::size_t body = std::min(name_end + 1, in.size());
-    std::size_t next = body;
-    while (next < in.size() && in.compare(next, 3, "@@ ") != 0) {
-      const std::size_t nl = in.find('\n', next);
-      next = nl == std::string_view::npos ? in.size() : nl + 1;
-    }
+    const std::size_t body = std::min(name_end + 1, in.size());
+    const std::size_t next = NextHeader(in, body);
     for (const std::string& a : allowed)
       if (a == name) {
         const fs::path path = dir / a;

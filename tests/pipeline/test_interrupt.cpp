@@ -245,16 +245,25 @@ TEST_P(Interrupted, SigintStopsWithOneLineAndStatus130) {
   const Scenario s = Scenarios()[GetParam()];
   TempDir tmp;
   const double seconds = RunToEnd(WithOut(s.args, tmp / "ref"), tmp / "ref.log");
-  const pid_t pid = Spawn(WithOut(s.args, tmp / "out"), tmp / "int.log");
-  // Once main() runs (the output directory appears): before it, while the shared libraries load,
-  // a signal has its default action and nothing has been written.
-  const fs::path marker = tmp / "out" / s.marker;
-  for (int i = 0; i < 5000 && !fs::exists(marker); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  if (s.marker.empty()) std::this_thread::sleep_for(std::chrono::duration<double>(seconds / 3));
-  ::kill(pid, SIGINT);
-  const int status = WaitFor(pid);
-  const std::string log = ReadText(tmp / "int.log");
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) GTEST_SKIP() << "finished before the signal came";
+  // The signal comes once main() runs (OUT/marker appears), and a third of a run later unless the
+  // scenario has a marker: before main, while the shared libraries load, a signal has its default
+  // action and nothing has been written. A run that ends first is run again with the signal
+  // sooner, up to 4 times.
+  int status = 0;
+  std::string log;
+  double delay = s.marker.empty() ? seconds / 3 : 0;
+  for (int attempt = 0; attempt < 4; ++attempt, delay /= 4) {
+    fs::remove_all(tmp / "out");
+    const pid_t pid = Spawn(WithOut(s.args, tmp / "out"), tmp / "int.log");
+    const fs::path marker = tmp / "out" / s.marker;
+    for (int i = 0; i < 5000 && !fs::exists(marker); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    std::this_thread::sleep_for(std::chrono::duration<double>(delay));
+    ::kill(pid, SIGINT);
+    status = WaitFor(pid);
+    log = ReadText(tmp / "int.log");
+    if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) break;
+  }
+  ASSERT_FALSE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "every run finished before the signal came";
   ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
   EXPECT_EQ(WEXITSTATUS(status), 130) << log;
   std::string last = log.substr(0, log.find_last_not_of('\n') + 1);
