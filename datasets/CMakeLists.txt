@@ -2,6 +2,8 @@
 add_library(mrloc_datasets
   io/covariance_io.cpp
   io/csv.cpp
+  io/g2o_io.cpp
+  io/trajectory_io.cpp
   io/image_list.cpp
   io/measurement_io.cpp
   io/outlier_io.cpp

@@ -1,5 +1,5 @@
 # mrloc::pipeline: the command functions, config loading, progress; and the `mrloc` binary.
-add_library(mrloc_pipeline batch.cpp batch_figures.cpp calibrate_command.cpp commands.cpp config.cpp counts.cpp detect_command.cpp noise_command.cpp process.cpp rejection.cpp sweep_table.cpp
+add_library(mrloc_pipeline batch.cpp batch_figures.cpp calibrate_command.cpp commands.cpp config.cpp counts.cpp detect_command.cpp noise_command.cpp exchange_command.cpp process.cpp rejection.cpp sweep_table.cpp
   progress.cpp reproduce.cpp run_config.cpp stage.cpp worker_pool.cpp yaml_fields.cpp
   stages/check.cpp stages/detect.cpp stages/estimates.cpp stages/measurements.cpp stages/odometry.cpp
   stages/report.cpp stages/truth.cpp)

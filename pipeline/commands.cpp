@@ -220,6 +220,18 @@ ProjectReport RunProject(const ProjectRequest& request) {
   return report;
 }
 
+// One line of alignment.csv: the transform x ↦ s·R·x + t fitted for a trial (robot "all" for
+// the team).
+void AlignmentLine(long trial, Alignment method, const FittedAlignment& a, std::string* csv) {
+  CsvLineWriter w(csv);
+  w.Int(trial);
+  a.robot == 0 ? w.Str("all") : w.Int(a.robot);
+  w.Str(kAlignmentNames[static_cast<int>(method)]).Int(a.poses).Double(a.S.s);
+  w.Double(a.S.t.x()).Double(a.S.t.y()).Double(a.S.t.z());
+  const Eigen::Quaterniond q = SO3::FromMatrix(a.S.R).ToQuaternion();
+  w.Double(q.w()).Double(q.x()).Double(q.y()).Double(q.z()).End();
+}
+
 EvaluateReport RunEvaluate(const EvaluateRequest& request, const CommandIo& io) {
   if (request.estimates.empty()) throw UsageError("--estimates needs at least one file");
   if (request.truth.size() != 1 && request.truth.size() != request.estimates.size()) {
@@ -239,13 +251,30 @@ EvaluateReport RunEvaluate(const EvaluateRequest& request, const CommandIo& io) 
   if (request.truth.size() == 1) shared_truth = ReadPoseTable(request.truth[0]);
   int last_step = 0;
   std::ostringstream trials_yaml;
+  std::string alignment_csv = "trial,robot,method,poses,s,tx,ty,tz,qw,qx,qy,qz\n";
+  std::string ate_csv = "trial,robot,n,ate_rmse,ate_mean,ate_max,rot_rmse\n";
+  std::string rpe_csv = "trial,robot,delta,n,trans_rmse,trans_mean,rot_rmse,rot_mean\n";
   auto progress = MakeProgress(io, "evaluate", static_cast<long>(request.estimates.size()));
   for (std::size_t t = 0; t < request.estimates.size(); ++t) {
     const PoseTable truth_t = shared_truth ? PoseTable() : ReadPoseTable(request.truth[t]);
     const PoseTable& truth = shared_truth ? *shared_truth : truth_t;
     CovarianceTable cov;
-    const PoseTable estimates = ReadPoseTable(request.estimates[t], &cov);
-    nees.AddTrial(truth, estimates, cov);
+    const PoseTable raw = ReadPoseTable(request.estimates[t], &cov);
+    nees.AddTrial(truth, raw, cov);  // unaligned: the covariances are of the estimates in frame 0
+    PoseTable estimates;
+    for (const FittedAlignment& a : Align(truth, raw, request.align, &estimates))
+      AlignmentLine(static_cast<long>(t + 1), request.align.method, a, &alignment_csv);
+    for (const AteRow& a : Ate(truth, estimates)) {
+      CsvLineWriter w(&ate_csv);
+      w.Int(static_cast<long>(t + 1));
+      a.robot == 0 ? w.Str("all") : w.Int(a.robot);
+      w.Int(a.n).Double(a.rmse).Double(a.mean).Double(a.max).Double(a.rot_rmse).End();
+    }
+    for (const RpeRow& a : Rpe(truth, estimates, request.rpe_deltas)) {
+      CsvLineWriter w(&rpe_csv);
+      w.Int(static_cast<long>(t + 1)).Int(a.robot).Double(a.delta).Int(a.n);
+      w.Double(a.trans_rmse).Double(a.trans_mean).Double(a.rot_rmse).Double(a.rot_mean).End();
+    }
     MatchCounts counts;
     const std::vector<PoseError> trial = ComputeErrors(truth, estimates, &counts);
     if (counts.estimates_without_truth > 0) {
@@ -277,6 +306,9 @@ EvaluateReport RunEvaluate(const EvaluateRequest& request, const CommandIo& io) 
   progress->Finish();
   errors_file.Commit();
   report.trials = static_cast<int>(request.estimates.size());
+  WriteFileAtomic(request.out / "alignment.csv", alignment_csv);
+  WriteFileAtomic(request.out / "ate.csv", ate_csv);
+  WriteFileAtomic(request.out / "rpe.csv", rpe_csv);
 
   const auto rows = stats.Rows();
   std::string summary = "k,robot,n,bias,std,rms,mean_x,mean_y,mean_z,rot_mean,rot_rms\n";
@@ -305,6 +337,14 @@ EvaluateReport RunEvaluate(const EvaluateRequest& request, const CommandIo& io) 
   y << "]\n"
     << "errors: {position: t_hat - t (m, world frame), orientation: d(R_hat, R) (rad)}\n"
     << "std: sample covariance, n - 1 denominator; empty when n < 2\n"
+    << "align: " << kAlignmentNames[static_cast<int>(request.align.method)]
+    << "  # none (the papers), first, se3, sim3 (Umeyama 1991); alignment.csv\n"
+    << "align_scope: " << kAlignScopeNames[static_cast<int>(request.align.scope)]
+    << "  # team: one transform for every robot; robot: one each\n"
+    << "align_steps: " << request.align.steps << "  # fitted on k < align_steps; 0: every step\n"
+    << "rpe_deltas: [";
+  for (std::size_t i = 0; i < request.rpe_deltas.size(); ++i) y << (i ? ", " : "") << FormatDouble(request.rpe_deltas[i]);
+  y << "]  # m of true path between the poses of a pair (rpe.csv)\n"
     << "trials:\n"
     << trials_yaml.str();
   WriteFileAtomic(request.out / "evaluate.yaml", y.str());

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "evaluate/alignment.h"
+
 namespace mrloc {
 
 // Where a command reports warnings and progress.
@@ -65,6 +67,8 @@ struct EvaluateRequest {
   std::filesystem::path out;
   std::vector<int> steps;         // steps of the Markdown table; empty = 0, K/4, K/2, 3K/4, K
   std::string label = "estimate"; // estimator name in the tables
+  AlignOptions align;             // none: the papers' scoring (alignment.h)
+  std::vector<double> rpe_deltas = {1, 5, 10};  // m: the distances of rpe.csv
 };
 struct EvaluateReport {
   int trials = 0;

@@ -12,11 +12,13 @@
 #include <sstream>
 
 #include "estimate/common/error.h"
+#include "estimate/common/fields.h"
 #include "pipeline/batch.h"
 #include "pipeline/commands.h"
 #include "pipeline/config.h"
 #include "pipeline/calibrate_command.h"
 #include "pipeline/detect_command.h"
+#include "pipeline/exchange_command.h"
 #include "pipeline/interrupt.h"
 #include "pipeline/noise_command.h"
 #include "pipeline/run.h"
@@ -114,6 +116,7 @@ Command AddProject(CLI::App& app) {
 Command AddEvaluate(CLI::App& app) {
   struct State {
     EvaluateRequest req;
+    std::string align = "none", scope = "team";
   };
   auto s = std::make_shared<State>();
   auto* c = app.add_subcommand(
@@ -127,7 +130,17 @@ Command AddEvaluate(CLI::App& app) {
   c->add_option("--steps", s->req.steps, "steps for summary.md (default 0, K/4, K/2, 3K/4, K)")
       ->delimiter(',');
   c->add_option("--label", s->req.label, "estimator name shown in the tables");
+  c->add_option("--align", s->align, "none (default, the papers), first, se3 or sim3 (Umeyama), before scoring")
+      ->check(CLI::IsMember({"none", "first", "se3", "sim3"}));
+  c->add_option("--align-scope", s->scope, "team (one transform for all robots, default) or robot (one each, as evo)")
+      ->check(CLI::IsMember({"team", "robot"}));
+  c->add_option("--align-steps", s->req.align.steps, "fit the alignment on the steps k < N only (default: all)")
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--rpe-deltas", s->req.rpe_deltas, "m of true path per RPE pair (default 1,5,10)")
+      ->delimiter(',')->check(CLI::PositiveNumber);
   return {c, [s](const Cli& cli) {
+    s->req.align.method = ParseEnum<Alignment>(s->align).value();  // CLI::IsMember checked it
+    s->req.align.scope = ParseEnum<AlignScope>(s->scope).value();
     std::cout << RunEvaluate(s->req, cli.io).markdown;
     return 0;
   }};
@@ -423,6 +436,44 @@ Command AddImportMrclam(CLI::App& app) {
   }};
 }
 
+Command AddExport(CLI::App& app) {
+  auto s = std::make_shared<ExportRequest>();
+  auto* c = app.add_subcommand("export", "Write estimates and truth as TUM or KITTI trajectories (one file per robot, "
+                                         "for evo), or a measurement set's graph as a g2o file (docs/formats.md §10).");
+  c->add_option("INPUT", s->inputs, "pose files, process outputs or measurement sets (g2o: one set)")->required();
+  c->add_option("--format", s->format, "tum, kitti or g2o")->required()->check(CLI::IsMember({"tum", "kitti", "g2o"}));
+  c->add_option("--out", s->out, "output directory")->required();
+  c->add_option("--dt", s->dt, "tum: s per step (default: the set's meta.yaml dt)")->check(CLI::PositiveNumber);
+  return {c, [s](const Cli& cli) {
+    const ExportReport r = RunExport(*s, cli.io);
+    cli.info << "mrloc export: " << r.written.size() << " files -> " << s->out.string() << "\n";
+    return 0;
+  }};
+}
+
+Command AddImportG2o(CLI::App& app) {
+  auto s = std::make_shared<ImportG2oRequest>();
+  auto* c = app.add_subcommand("g2o", "A 2-D or 3-D g2o pose graph as a measurement set: each vertex a robot at k = 0, "
+                                      "each edge a pose row; solve it with a weighted centralized estimator "
+                                      "(docs/formats.md §10).");
+  c->add_option("FILE", s->file, "a .g2o file")->required();
+  c->add_option("--out", s->out, "measurement set directory to write")->required();
+  c->add_option("--anchor-sigma", s->import.anchor_sigma, "m, rad: prior of the FIX vertices, else the first (1e-6)")
+      ->check(CLI::PositiveNumber);
+  c->add_option("--free-sigma", s->import.free_sigma, "m, rad: prior of every other vertex (1e6)")
+      ->check(CLI::PositiveNumber);
+  c->add_option("--planar-sigma", s->read.planar_sigma, "2-D files: m, rad of z, roll and pitch (1e-3)")
+      ->check(CLI::PositiveNumber);
+  return {c, [s](const Cli& cli) {
+    const ImportG2oReport r = RunImportG2o(*s);
+    for (const auto& [tag, n] : r.other)
+      cli.info << "mrloc import g2o: warning: " << n << " " << tag << " lines not converted\n";
+    cli.info << "mrloc import g2o: " << r.dim << "-D, " << r.vertices << " vertices (robots), " << r.edges
+             << " edges (pose rows), " << r.anchors.size() << " anchored -> " << s->out.string() << "\n";
+    return 0;
+  }};
+}
+
 int Main(int argc, char** argv) {
   CLI::App app{
       "mrloc: offline multi-robot collaborative localization.\n"
@@ -434,7 +485,8 @@ int Main(int argc, char** argv) {
   bool quiet = false;
   app.add_flag("-q,--quiet", quiet, "no progress output");
   std::vector<Command> commands;
-  for (auto add : {AddEstimate, AddProject, AddEvaluate, AddCrlb, AddSimulate, AddBatch, AddReproduce, AddDetect})
+  for (auto add : {AddEstimate, AddProject, AddEvaluate, AddCrlb, AddSimulate, AddBatch, AddReproduce, AddDetect,
+                   AddExport})
     commands.push_back(add(app));
   CLI::App* c_cal = app.add_subcommand("calibrate", "Camera calibration: intrinsics from chessboard views, "
                                                     "or the overhead camera's pose from floor tags.");
@@ -444,9 +496,11 @@ int Main(int argc, char** argv) {
   commands.push_back(AddCalibrateNoise(*c_cal));
   commands.push_back(AddProcess(app));
   commands.push_back(AddTables(app));
-  CLI::App* c_import = app.add_subcommand("import", "Convert a public dataset into a run directory (docs/mrclam.md).");
+  CLI::App* c_import = app.add_subcommand("import", "Convert a public dataset into a run directory (docs/mrclam.md), or a g2o "
+                                                   "pose graph into a measurement set.");
   c_import->require_subcommand(1);
   commands.push_back(AddImportMrclam(*c_import));
+  commands.push_back(AddImportG2o(*c_import));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

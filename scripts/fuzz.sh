@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 runs=${1:?usage: scripts/fuzz.sh RUNS [TARGET...]}
 shift
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(measurement_set estimates config run camera targets overhead image_list mrclam)
+[ ${#targets[@]} -gt 0 ] || targets=(measurement_set estimates config run camera targets overhead image_list mrclam g2o)
 work=${FUZZ_WORK:-/tmp/mrloc_fuzz}
 one() {
   local t=$1

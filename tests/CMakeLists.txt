@@ -30,9 +30,10 @@ mrloc_test(test_estimate LIBS mrloc::estimate mrloc::datasets mrloc::evaluate
 mrloc_test(test_datasets LIBS mrloc::datasets opencv_imgproc opencv_calib3d
            SOURCES datasets/test_measurement_io.cpp datasets/test_sim.cpp datasets/test_vmf.cpp
            datasets/test_renderer.cpp datasets/test_odometry.cpp datasets/test_mrclam.cpp
-           datasets/test_fusion.cpp datasets/test_covariance_io.cpp datasets/test_outliers.cpp)
+           datasets/test_fusion.cpp datasets/test_covariance_io.cpp datasets/test_outliers.cpp
+           datasets/test_g2o_io.cpp datasets/test_trajectory_io.cpp)
 mrloc_test(test_evaluate LIBS mrloc::evaluate mrloc::datasets opencv_imgcodecs
-           SOURCES evaluate/test_errors.cpp evaluate/test_bootstrap.cpp evaluate/test_plot.cpp
+           SOURCES evaluate/test_errors.cpp evaluate/test_bootstrap.cpp evaluate/test_plot.cpp evaluate/test_alignment.cpp
            evaluate/test_tables.cpp evaluate/test_consistency.cpp evaluate/test_crlb.cpp)
 mrloc_test(test_detect LIBS mrloc::detect mrloc::datasets
            SOURCES detect/test_apriltag.cpp detect/test_target_pose.cpp detect/test_overhead.cpp)
@@ -43,6 +44,6 @@ mrloc_test(test_pipeline LIBS mrloc::pipeline opencv_imgcodecs
            pipeline/test_reproduce.cpp pipeline/test_image_cli.cpp pipeline/test_process.cpp
            pipeline/test_golden.cpp pipeline/test_module_cli.cpp
            pipeline/test_stage.cpp pipeline/test_noise_calibration.cpp pipeline/test_counts.cpp
-           pipeline/test_rejection.cpp pipeline/test_interrupt.cpp)
+           pipeline/test_rejection.cpp pipeline/test_interrupt.cpp pipeline/test_exchange_cli.cpp)
 target_compile_definitions(test_pipeline PRIVATE MRLOC_BINARY="$<TARGET_FILE:mrloc>")
 add_dependencies(test_pipeline mrloc)

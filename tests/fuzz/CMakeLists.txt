@@ -15,7 +15,8 @@ set(MRLOC_FUZZ_TARGETS
   targets=mrloc::datasets
   overhead=mrloc::datasets
   image_list=mrloc::datasets
-  mrclam=mrloc::datasets)
+  mrclam=mrloc::datasets
+  g2o=mrloc::datasets)
 set(MRLOC_FUZZ_SECONDS 20 CACHE STRING "Seconds each fuzz target runs under ctest")
 foreach(entry IN LISTS MRLOC_FUZZ_TARGETS)
   string(REPLACE "=" ";" parts "${entry}")

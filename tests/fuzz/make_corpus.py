@@ -118,6 +118,15 @@ def configs():
     return out
 
 
+# Hand-made g2o graphs (tests/datasets/test_g2o_io.cpp): ids out of order, FIX, other tags.
+G2O_INFO = " 1 0 0 0 0 0 1 0 0 0 0 1 0 0 0 4 0 0 4 0 4"
+G2O_SE3 = ("# 3-D\nVERTEX_SE3:QUAT 10 0 0 0 0 0 0 1\nVERTEX_SE3:QUAT 3 1 0 0 0 0 0.0998 0.995\n"
+           "VERTEX_SE3:QUAT 7 2 0.5 0 0 0 0 1\nVERTEX_TRACKXYZ 100 1 2 3\n"
+           "EDGE_SE3:QUAT 10 3 1 0 0 0 0 0.0998 0.995" + G2O_INFO + "\n"
+           "EDGE_SE3:QUAT 3 7 1 0.5 0 0 0 -0.0998 0.995" + G2O_INFO + "\nFIX 10\n")
+G2O_SE2 = ("VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 1.5\nVERTEX_SE2 2 1 1 3\n"
+           "EDGE_SE2 0 1 1 0 1.5 1 0.1 0.2 2 0.3 3\nEDGE_SE2 1 2 1 0 1.5 10 0 0 10 0 100\n")
+
 SEEDS = {
     "measurement_set": {
         "tiny": measurement_set(DATA / "tiny"),
@@ -140,6 +149,7 @@ SEEDS = {
     "overhead": {"sample": (SAMPLE / "calib/overhead.yaml").read_text()},
     "image_list": {"robot1": head(SAMPLE / "robots/1/images.csv"), "overhead": head(SAMPLE / "overhead/images.csv")},
     "mrclam": {"excerpt": mrclam(DATA / "mrclam_excerpt", 25), "quirks": mrclam(DATA / "mrclam_quirks", 25)},
+    "g2o": {"se3": G2O_SE3, "se2": G2O_SE2},
 }
 
 for target, seeds in SEEDS.items():

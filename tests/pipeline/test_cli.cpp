@@ -20,7 +20,7 @@ using test::RunMrloc;
 TEST(Cli, HelpOnEverySubcommand) {
   const auto top = RunMrloc("--help");
   EXPECT_EQ(top.exit_code, 0);
-  for (const char* sub : {"estimate", "project", "evaluate", "simulate"}) {
+  for (const char* sub : {"estimate", "project", "evaluate", "simulate", "export"}) {
     EXPECT_NE(top.out.find(sub), std::string::npos) << sub;
     const auto r = RunMrloc(std::string(sub) + " --help");
     EXPECT_EQ(r.exit_code, 0) << sub;
