@@ -15,6 +15,7 @@ option(MRLOC_BUILD_BENCH "Build the Google Benchmark programs in bench/" ON)
 option(MRLOC_WERROR "Treat the project's own warnings as errors" OFF)
 option(MRLOC_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MRLOC_BUILD_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
+option(MRLOC_WITH_MPI "Spread batch and reproduce over the ranks of mpirun when MPI is found" ON)
 
 # The sanitizer build (preset `sanitize`, docs/testing.md): every error aborts the test that hit it.
 if(MRLOC_SANITIZE)
@@ -38,6 +39,13 @@ find_package(yaml-cpp REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d imgcodecs)
 find_package(apriltag REQUIRED)
 find_package(mrpt-graphslam REQUIRED)  # estimate/estimators/mrpt.cpp only
+# Optional: Open MPI (libopenmpi-dev) for `mpirun -np N mrloc batch` (pipeline/cluster.h).
+# Without it the build is the same, with one rank.
+if(MRLOC_WITH_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON)  # the C API only, from C++
+  find_package(MPI COMPONENTS CXX)
+endif()
+set(MRLOC_HAVE_MPI ${MPI_CXX_FOUND})
 
 # Warnings for the project's own targets. -Wno-restrict: GCC 12 reports false positives on
 # std::string concatenation at -O3 (GCC bug 105329).

@@ -105,7 +105,9 @@ std::string NeesCsv(const std::vector<NeesStatistics::Row>& rows, const std::str
 void WriteNeesPlot(const std::filesystem::path& path,
                    const std::vector<std::pair<std::string, std::vector<NeesStatistics::Row>>>& groups, int robot) {
   std::vector<PlotSeries> series;
-  PlotSeries lo{"95% band (low)", {}, {}}, hi{"95% band (high)", {}, {}};
+  PlotSeries lo{"95% chi-square bounds", {}, {}}, hi{"", {}, {}};  // dashed black, one legend entry
+  lo.style = hi.style = LineStyle::kDashed;
+  lo.colour = hi.colour = 6;
   for (const auto& [name, rows] : groups) {
     PlotSeries s{name, {}, {}};
     for (const NeesStatistics::Row& r : rows) {

@@ -7,6 +7,7 @@
 #include <ostream>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "datasets/io/csv.h"
 #include "datasets/io/measurement_io.h"
@@ -18,6 +19,7 @@
 #include "evaluate/tables.h"
 #include "estimate/registry.h"
 #include "pipeline/batch_figures.h"
+#include "pipeline/cluster.h"
 #include "pipeline/config.h"
 #include "pipeline/counts.h"
 #include "pipeline/rejection.h"
@@ -201,17 +203,27 @@ std::string AggregateBatch(const BatchRequest& request) {
   return md;
 }
 
-BatchReport RunBatch(const BatchRequest& original, const CommandIo& io) {
-  if (original.trials.empty()) throw UsageError("batch: no trials given");
-  BatchRequest request = original;
-  RemoveStaleTemporaries(request.out);  // of a batch that was killed
-  // A trial is named by its directory: "runs/a/" (a shell glob's trailing slash) is "runs/a".
-  for (fs::path& t : request.trials)
-    while (!t.has_filename() && t.has_relative_path()) t = t.parent_path();
-  // Recorded run directories (run.yaml) are processed into measurement sets first (cached), at
-  // OUT/sets/NAME; their default variants are the pose rows and the four projections.
+namespace {
+
+// "a\0b\0" and back: lists of paths or messages sent between the ranks.
+std::string Join(const std::vector<std::string>& items) {
+  std::string s;
+  for (const auto& i : items) s += i + '\0';
+  return s;
+}
+std::vector<std::string> Split(const std::string& s) {
+  std::vector<std::string> items;
+  for (std::size_t a = 0, b; (b = s.find('\0', a)) != std::string::npos; a = b + 1) items.push_back(s.substr(a, b - a));
+  return items;
+}
+
+// Recorded run directories (run.yaml) are processed into measurement sets first (cached), at
+// OUT/sets/NAME; the other trials are kept as they are. Appends what could not be processed to
+// *failures. Returns the trials, and whether any was a recorded run.
+std::pair<std::vector<fs::path>, bool> ProcessRuns(const BatchRequest& request, const CommandIo& io,
+                                                   std::vector<std::string>* failures) {
   bool any_run = false;
-  std::vector<std::string> process_failures;
+  std::vector<std::string>& process_failures = *failures;
   std::vector<fs::path> kept;
   for (fs::path t : request.trials) {
     std::error_code ec;
@@ -244,6 +256,36 @@ BatchReport RunBatch(const BatchRequest& original, const CommandIo& io) {
       process_failures.push_back(t.string() + " process: " + e.what());
       if (io.log) *io.log << "warning: " << process_failures.back() << "\n";
     }
+  }
+  return {kept, any_run};
+}
+
+}  // namespace
+
+BatchReport RunBatch(const BatchRequest& original, const CommandIo& io_in) {
+  if (original.trials.empty()) throw UsageError("batch: no trials given");
+  // Under mpirun (cluster.h) every rank runs its share of the runs; rank 0 alone processes the
+  // recorded runs first, reports progress and writes the tables.
+  const Cluster& cluster = ThisCluster();
+  const CommandIo io = cluster.root() ? io_in : CommandIo{nullptr, false};
+  BatchRequest request = original;
+  if (cluster.size() > 1 && request.jobs == 0) request.jobs = 1;  // a rank per core
+  if (cluster.root()) RemoveStaleTemporaries(request.out);  // of a batch that was killed
+  // A trial is named by its directory: "runs/a/" (a shell glob's trailing slash) is "runs/a".
+  for (fs::path& t : request.trials)
+    while (!t.has_filename() && t.has_relative_path()) t = t.parent_path();
+  std::vector<std::string> process_failures;
+  std::vector<fs::path> kept;
+  bool any_run = false;
+  if (cluster.root()) std::tie(kept, any_run) = ProcessRuns(request, io, &process_failures);
+  {  // rank 0's trials and failures on every rank
+    std::vector<std::string> k;
+    for (const auto& p : kept) k.push_back(p.string());
+    const std::vector<std::string> sent = Split(cluster.Broadcast(Join(k) + (any_run ? "1" : "0") + '\0' + Join(process_failures)));
+    const std::size_t n = std::stoul(cluster.Broadcast(std::to_string(kept.size())));
+    kept.assign(sent.begin(), sent.begin() + static_cast<long>(n));
+    any_run = sent[n] == "1";
+    process_failures.assign(sent.begin() + static_cast<long>(n) + 1, sent.end());
   }
   request.trials = kept;
   if (request.trials.empty()) throw InputError("batch: no trial could be processed (" + process_failures.front() + ")");
@@ -306,7 +348,13 @@ BatchReport RunBatch(const BatchRequest& original, const CommandIo& io) {
   callbacks.on_failure = [&](long i, const std::string& what) {
     if (log) *log << "warning: " << name(i) << ": " << what << "\n";
   };
-  const auto failed = ParallelFor(static_cast<long>(todo.size()), request.jobs, OnError::kCollect, [&](long i, int) {
+  // This rank's share of the runs, by index; no rank writes before every rank has its list.
+  std::vector<long> mine;
+  for (long i = 0; i < static_cast<long>(todo.size()); ++i)
+    if (cluster.Mine(i)) mine.push_back(i);
+  cluster.Barrier();
+  const auto failed_here = ParallelFor(static_cast<long>(mine.size()), request.jobs, OnError::kCollect, [&](long m, int) {
+    const long i = mine[static_cast<std::size_t>(m)];
     const Run& run = *todo[i];
     const MeasurementSet set = Variant(request.trials[run.trial], run.variant);
     ConfiguredEstimator est = MakeEstimator(run.estimator, request.config);
@@ -323,8 +371,22 @@ BatchReport RunBatch(const BatchRequest& original, const CommandIo& io) {
     WritePoseTable(RunPath(request, run), result.estimates, result.covariances);
   }, callbacks);
   progress.Finish();
-  for (const PoolFailure& f : failed) report.failures.push_back(name(f.index) + ": " + f.what);
-  report.runs = static_cast<long>(todo.size() - (report.failures.size() - process_failures.size()));
+  // Every rank's failures, in run order, on rank 0 (as one process would list them), then on all.
+  std::vector<std::string> lines;
+  for (const PoolFailure& f : failed_here) {
+    const long i = mine[static_cast<std::size_t>(f.index)];
+    lines.push_back(std::to_string(i) + ' ' + name(i) + ": " + f.what);
+  }
+  std::vector<std::pair<long, std::string>> failed;
+  for (const std::string& from : cluster.Gather(Join(lines)))
+    for (const std::string& l : Split(from)) failed.emplace_back(std::stol(l), l.substr(l.find(' ') + 1));
+  std::sort(failed.begin(), failed.end());
+  for (const auto& f : failed) report.failures.push_back(f.second);
+  std::vector<std::string> all_failures = Split(cluster.Broadcast(Join(report.failures)));
+  report.failures = all_failures;
+  // The runs done by every rank together: todo's size unless a rank ran what was not its share.
+  report.runs = cluster.Sum(static_cast<long>(mine.size() - failed_here.size()));
+  if (!cluster.root()) return report;  // rank 0 writes the rest
 
   {
     std::string t = "trial,path\n";

@@ -41,7 +41,7 @@ std::map<int, double> BatchCrlb(const BatchRequest& request, const std::string& 
 
 void WriteBiasStdPlots(const BatchRequest& request, const std::vector<GroupStatistics>& groups,
                        const std::map<int, double>& crlb) {
-  for (const std::string metric : {"bias", "std"}) {
+  for (const std::string metric : {"bias", "std", "rms"}) {
     std::vector<PlotSeries> series;
     bool drawn_dr = false;
     for (const GroupStatistics& g : groups) {
@@ -53,13 +53,20 @@ void WriteBiasStdPlots(const BatchRequest& request, const std::vector<GroupStati
       for (const auto& r : g.rows) {
         if (r.point.id.robot != request.table_robot) continue;
         ps.x.push_back(r.point.id.k);
-        ps.y.push_back(metric == "bias" ? r.point.bias : r.point.std);
+        const bool b = metric == "bias", sd = metric == "std";
+        ps.y.push_back(b ? r.point.bias : sd ? r.point.std : r.point.rms);
+        if (request.bootstrap > 0) {  // the shaded 95 % bootstrap interval
+          ps.lo.push_back(b ? r.bias_lo : sd ? r.std_lo : r.rms_lo);
+          ps.hi.push_back(b ? r.bias_hi : sd ? r.std_hi : r.rms_hi);
+        }
       }
       series.push_back(ps);
     }
     if (metric == "std" && !crlb.empty()) {
       PlotSeries ps;
       ps.label = "CRLB (filtering)";
+      ps.style = LineStyle::kDashed;
+      ps.colour = 6;  // black
       for (const auto& [k, b] : crlb) {
         ps.x.push_back(k);
         ps.y.push_back(b);

@@ -17,7 +17,9 @@ namespace mrloc {
 std::map<int, double> BatchCrlb(const BatchRequest& request, const std::string& variant);
 
 // bias.png and std.png, Fig. 14 style: the table robot's bias and std of position error against
-// k, one line per group, std with `crlb` where given. An estimator that ignores inter-robot rows
+// bias.png, std.png and rms.png (with .gp, .svg, .pdf; evaluate/plot.h) of the table robot against
+// k, one line per group with its 95 % bootstrap interval shaded (when bootstrapped), std with
+// `crlb` dashed where given. An estimator that ignores inter-robot rows
 // (dr) gives the same curve on every variant: it is drawn once, under its name (with landmarks it
 // is another estimate, drawn per variant).
 void WriteBiasStdPlots(const BatchRequest& request, const std::vector<GroupStatistics>& groups,

@@ -17,6 +17,7 @@
 #include "pipeline/commands.h"
 #include "pipeline/config.h"
 #include "pipeline/calibrate_command.h"
+#include "pipeline/cluster.h"
 #include "pipeline/detect_command.h"
 #include "pipeline/exchange_command.h"
 #include "pipeline/interrupt.h"
@@ -508,6 +509,7 @@ int Main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
   static std::ostream null_stream(nullptr);
+  quiet = quiet || !ThisCluster().root();  // under mpirun, rank 0 reports (cluster.h)
   const Cli cli{CommandIo{quiet ? nullptr : &std::cerr, StderrIsTerminal()}, quiet ? null_stream : std::cerr};
   for (const Command& c : commands)
     if (c.app->parsed()) return c.run(cli);
@@ -517,17 +519,24 @@ int Main(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  mrloc::JoinCluster(&argc, &argv);  // under mpirun only (cluster.h)
+  const mrloc::Cluster& cluster = mrloc::ThisCluster();
+  const std::string who = cluster.size() > 1 ? "mrloc[rank " + std::to_string(cluster.rank()) + "]" : "mrloc";
   mrloc::InstallInterruptHandler();
+  int code = 0;
   try {
-    return Main(argc, argv);
+    code = Main(argc, argv);
   } catch (const mrloc::UserError& e) {  // bad input or usage
-    std::cerr << "mrloc: error: " << e.what() << "\n";
-    return 2;
+    std::cerr << who << ": error: " << e.what() << "\n";
+    code = 2;
   } catch (const mrloc::InternalError& e) {
-    std::cerr << "mrloc: internal error (please report): " << e.what() << "\n";
-    return 1;
+    std::cerr << who << ": internal error (please report): " << e.what() << "\n";
+    code = 1;
   } catch (const std::exception& e) {
-    std::cerr << "mrloc: error: " << e.what() << "\n";
-    return 1;
+    std::cerr << who << ": error: " << e.what() << "\n";
+    code = 1;
   }
+  if (code != 0) cluster.AbortLaunch(code);  // no rank may wait for this one
+  mrloc::LeaveCluster();
+  return code;
 }

@@ -19,6 +19,7 @@
 #include "evaluate/errors.h"
 #include "evaluate/plot.h"
 #include "pipeline/batch.h"
+#include "pipeline/cluster.h"
 #include "pipeline/config.h"
 #include "pipeline/progress.h"
 #include "pipeline/rejection.h"
@@ -97,6 +98,7 @@ std::optional<PlotSeries> ReadBatchCrlb(const fs::path& path) {
   CsvReader r(path, {"k", "robot", "position"});
   PlotSeries s;
   s.label = "CRLB (filtering)";
+  s.style = LineStyle::kDashed;
   while (r.Next()) {
     s.x.push_back(r.Int(0));
     s.y.push_back(r.Double(2));
@@ -146,8 +148,12 @@ ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& i
   if (request.trials) study.trials = *request.trials;
   study.Validate();
   report.out = request.out.empty() ? fs::path("out") / fs::path(request.name).stem() : request.out;
+  // Under mpirun (cluster.h) every rank simulates its share of the trials and runs its share of
+  // each batch; rank 0 alone writes the rest.
+  const Cluster& cluster = ThisCluster();
+  const int jobs = cluster.size() > 1 && request.jobs == 0 ? 1 : request.jobs;
   fs::create_directories(report.out);
-  RemoveStaleTemporaries(report.out);  // of a study that was killed
+  if (cluster.root()) RemoveStaleTemporaries(report.out);  // of a study that was killed
   std::ostream& log = io.log ? *io.log : std::cerr;
 
   std::vector<std::string> values = study.values;
@@ -166,7 +172,7 @@ ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& i
     // The trials were simulated with the options of sim/simulate.yaml: other options (a changed
     // config value) simulate them all again, and batch then reruns what reads them.
     const std::string sim_yaml = "seed: " + std::to_string(study.seed) + "\n" + SimulateOptionsYaml(sim);
-    {
+    if (cluster.root()) {
       std::error_code ec;
       const fs::path written = dir / "sim" / "simulate.yaml";
       if (!fs::exists(written, ec) || ReadFileToString(written) != sim_yaml) {
@@ -183,19 +189,21 @@ ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& i
                       io.log == nullptr);
     PoolCallbacks on;
     on.on_done = [&](long done) { progress.Update(done); };
-    ParallelFor(study.trials, request.jobs, OnError::kStop, [&](long t, int) {
+    cluster.Barrier();  // rank 0 has cleared what is stale
+    ParallelFor(study.trials, jobs, OnError::kStop, [&](long t, int) {
       std::error_code ec;
-      if (fs::exists(trials[t], ec)) return;
+      if (!cluster.Mine(t) || fs::exists(trials[t], ec)) return;
       WriteMeasurementSetAtomic(trials[t], SimulateTrial(sim, static_cast<std::uint64_t>(study.seed), static_cast<int>(t)));
     }, on);
     progress.Finish();
+    cluster.Barrier();  // every trial is written
     BatchRequest batch;
     batch.trials = trials;
     batch.out = dir / "batch";
     batch.estimators = study.estimators;
     batch.variants = study.variants;
     batch.config = report.config;
-    batch.jobs = request.jobs;
+    batch.jobs = jobs;
     batch.bootstrap = study.bootstrap;
     batch.seed = static_cast<std::uint64_t>(study.seed);
     batch.table_steps = study.table_steps;
@@ -206,6 +214,7 @@ ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& i
       throw std::runtime_error(std::to_string(b.failures.size()) + " runs failed in " + batch.out.string() +
                                " (see failures.csv)");
     }
+    if (!cluster.root()) continue;  // rank 0 reads the batch and writes the study's files
     const auto rows = ReadBatchSummary(batch.out / "summary.csv", value);
     all.insert(all.end(), rows.begin(), rows.end());
     if (study.robot == 0) {  // the whole team: batch's team.csv, as rows of robot 0
@@ -218,6 +227,7 @@ ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& i
     }
   }
 
+  if (!cluster.root()) return report;
   // Combined summary.
   std::string csv = (study.sweep.empty() ? std::string("value") : study.sweep) +
                     ",variant,estimator,k,robot,n,bias,bias_lo,bias_hi,std,std_lo,std_hi,rms,rms_lo,rms_hi,rot_rms,"
@@ -238,7 +248,11 @@ ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& i
   // is drawn once, for the first value, unless the sweep changes the robots' motion.
   const bool dr_once = study.sweep == "type" || study.sweep == "meas_kappa" || study.sweep == "range" ||
                        study.sweep == "drop_fraction" || study.sweep == "meas_trans_sigma";
-  std::map<std::string, std::pair<std::vector<double>, std::array<std::vector<double>, 4>>> curves;
+  struct Curve {
+    std::vector<double> k;
+    std::array<std::vector<double>, 4> y, lo, hi;  // bias, std, rms, rot_rms and their 95 % intervals
+  };
+  std::map<std::string, Curve> curves;
   std::vector<std::string> order;
   auto no_inter_robot = [](const std::string& e) { return !GetEstimator(e).traits.uses_inter_robot; };
   for (const auto& r : all) {
@@ -250,11 +264,16 @@ ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& i
     if (!r.value.empty() && !(dr_once && no_inter_robot(r.estimator))) label = study.sweep + "=" + r.value + " " + label;
     if (!curves.count(label)) order.push_back(label);
     auto& c = curves[label];
-    c.first.push_back(r.k);
-    c.second[0].push_back(r.bias);
-    c.second[1].push_back(r.std);
-    c.second[2].push_back(r.rms);
-    c.second[3].push_back(r.rot_rms);
+    c.k.push_back(r.k);
+    const std::array<std::array<double, 3>, 4> m = {{{r.bias, r.bias_lo, r.bias_hi},
+                                                     {r.std, r.std_lo, r.std_hi},
+                                                     {r.rms, r.rms_lo, r.rms_hi},
+                                                     {r.rot_rms, r.rot_rms_lo, r.rot_rms_hi}}};
+    for (std::size_t i = 0; i < 4; ++i) {
+      c.y[i].push_back(m[i][0]);
+      c.lo[i].push_back(m[i][1]);
+      c.hi[i].push_back(m[i][2]);
+    }
   }
   const std::map<std::string, std::pair<int, std::string>> metric = {
       {"bias", {0, "bias ||E[e]|| [m]"}},
@@ -266,7 +285,10 @@ ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& i
     std::vector<PlotSeries> series;
     for (const auto& label : order) {
       const auto& c = curves[label];
-      series.push_back({label, c.first, c.second[metric.at(m).first]});
+      const auto i = static_cast<std::size_t>(metric.at(m).first);
+      PlotSeries ps{label, c.k, c.y[i]};
+      if (study.bootstrap > 0) ps.lo = c.lo[i], ps.hi = c.hi[i];  // the shaded 95 % interval
+      series.push_back(std::move(ps));
     }
     if (m == "std") series.insert(series.end(), crlb.begin(), crlb.end());
     WriteLinePlot(report.out / (m + ".png"), series,

@@ -15,6 +15,8 @@ PACKAGES=(
   libbenchmark-dev               # bench/
   clang-14 libclang-rt-14-dev    # the `sanitize` preset: ASan, UBSan (docs/testing.md)
   libfuzzer-14-dev               # tests/fuzz: libFuzzer
+  libopenmpi-dev openmpi-bin     # pipeline/cluster.h: mpirun -np N mrloc batch (optional at build time)
+  gnuplot-nox                    # evaluate/plot.h: the SVG and PDF of every figure
 )
 
 missing=()

@@ -46,4 +46,9 @@ mrloc_test(test_pipeline LIBS mrloc::pipeline opencv_imgcodecs
            pipeline/test_stage.cpp pipeline/test_noise_calibration.cpp pipeline/test_counts.cpp
            pipeline/test_rejection.cpp pipeline/test_interrupt.cpp pipeline/test_exchange_cli.cpp)
 target_compile_definitions(test_pipeline PRIVATE MRLOC_BINARY="$<TARGET_FILE:mrloc>")
+if(MRLOC_HAVE_MPI)  # mpirun -np 3 against one process (pipeline/cluster.h)
+  mrloc_test(test_mpi LIBS mrloc::datasets SOURCES pipeline/test_mpi.cpp)
+  target_compile_definitions(test_mpi PRIVATE MRLOC_BINARY="$<TARGET_FILE:mrloc>" MRLOC_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(test_mpi mrloc)
+endif()
 add_dependencies(test_pipeline mrloc)

@@ -58,6 +58,7 @@ void ReportStage(ProcessContext& c, const MeasurementSet& set, const std::vector
     po.title = "robot " + std::to_string(req.plot_robot) + " in the world frame: " + run.name;
     po.x_label = "x (m)";
     po.y_label = "y (m)";
+    po.equal_axes = true;  // a metre as long on x as on y
     WriteLinePlot(req.out / "paths.png", series, po);
     std::vector<int> robots;
     for (const auto& rc : run.robots) robots.push_back(rc.id);
