@@ -13,6 +13,7 @@ add_library(mrloc_estimate
   estimator.cpp
   registry.cpp
   ${MRLOC_ESTIMATOR_SOURCES}
+  graph/chordal.cpp
   graph/cost.cpp
   graph/epgo_cost.cpp
   graph/gate.cpp

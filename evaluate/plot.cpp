@@ -18,6 +18,7 @@
 #include <stdexcept>
 #include <string_view>
 
+#include "datasets/io/csv.h"
 #include "estimate/common/temporary.h"
 
 extern char** environ;
@@ -289,28 +290,15 @@ bool WriteLinePlot(const std::filesystem::path& path, const std::vector<PlotSeri
   // Atomic: encode, then write through the temp-and-rename path.
   std::vector<unsigned char> png;
   if (!cv::imencode(".png", img, png)) throw std::runtime_error(path.string() + ": PNG encoding failed");
-  std::filesystem::create_directories(path.parent_path().empty() ? "." : path.parent_path());
-  {
-    Temporary tmp(path);
-    std::FILE* f = std::fopen(tmp.path().c_str(), "wb");
-    if (!f) throw std::runtime_error(path.string() + ": cannot open for writing");
-    const bool ok = std::fwrite(png.data(), 1, png.size(), f) == png.size();
-    if (std::fclose(f) != 0 || !ok) throw std::runtime_error(path.string() + ": write failed");
-    tmp.Commit();
-  }
+  WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
   // The script with its final names, then a run of it that writes temporaries, renamed in place.
   std::filesystem::path svg = path, pdf = path, gp = path;
   svg.replace_extension(".svg");
   pdf.replace_extension(".pdf");
   gp.replace_extension(".gp");
-  const auto write_text = [](const std::filesystem::path& p, const std::string& text) {
-    Temporary t(p);
-    std::ofstream(t.path()) << text;
-    t.Commit();
-  };
-  write_text(gp, GnuplotScript(series, o, svg.filename().string(), pdf.filename().string()));
+  WriteFileAtomic(gp, GnuplotScript(series, o, svg.filename().string(), pdf.filename().string()));
   Temporary tsvg(svg), tpdf(pdf), tgp(gp);
-  { std::ofstream(tgp.path()) << GnuplotScript(series, o, tsvg.path().string(), tpdf.path().string()); }
+  tgp.Create([&] { std::ofstream(tgp.path()) << GnuplotScript(series, o, tsvg.path().string(), tpdf.path().string()); });
   if (!RunGnuplot(tgp.path())) return false;
   {  // cairo 1.16 stamps the PDF with the time: set it to the epoch, same length, so the xref holds
     std::ifstream in(tpdf.path(), std::ios::binary);

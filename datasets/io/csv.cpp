@@ -187,8 +187,13 @@ std::filesystem::path WithParent(std::filesystem::path path) {
 }
 }  // namespace
 
-AtomicOutputFile::AtomicOutputFile(std::filesystem::path path) : path_(WithParent(std::move(path))), tmp_(path_) {
-  out_.open(tmp_.path(), std::ios::binary | std::ios::trunc);
+AtomicOutputFile::AtomicOutputFile(std::filesystem::path path) : path_(std::move(path)), tmp_(path_) {
+  // The parent (which may be a directory temporary) and the file are made where an interrupt
+  // cannot have removed them a moment before (Temporary::Create).
+  tmp_.Create([&] {
+    WithParent(path_);
+    out_.open(tmp_.path(), std::ios::binary | std::ios::trunc);
+  });
   if (!out_) throw std::runtime_error(path_.string() + ": cannot open for writing");
 }
 

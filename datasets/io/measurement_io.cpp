@@ -392,7 +392,8 @@ std::string FormatInterLandmark(const std::vector<LandmarkRow>& rows) {
 }
 
 void WriteMeasurementSet(const fs::path& dir, const MeasurementSet& set) {
-  fs::create_directories(dir);
+  // No create_directories(dir) here: each file's write makes its parent, where an interrupt
+  // cannot have just removed it (AtomicOutputFile), so an interrupted set leaves nothing.
   {
     bool with_cov = !set.initial_cov.empty();
     for (const auto& [robot, T] : set.initial) with_cov = with_cov && set.initial_cov.count(robot);
@@ -435,7 +436,10 @@ namespace mrloc {
 
 void WriteMeasurementSetAtomic(const fs::path& dir, const MeasurementSet& set) {
   Temporary tmp(dir);
-  fs::remove_all(tmp.path());
+  tmp.Create([&] {
+    fs::remove_all(tmp.path());
+    fs::create_directories(tmp.path());
+  });
   WriteMeasurementSet(tmp.path(), set);
   tmp.Commit();
 }

@@ -66,6 +66,13 @@ Temporary::~Temporary() {
   r.live.erase(tmp_);
 }
 
+void Temporary::Create(const std::function<void()>& create) {
+  Registry& r = TheRegistry();
+  std::lock_guard<std::mutex> lock(r.mutex);
+  if (r.closed) throw std::runtime_error(target_.string() + ": not written: the process is exiting");
+  create();
+}
+
 void Temporary::Commit() {
   Registry& r = TheRegistry();
   std::lock_guard<std::mutex> lock(r.mutex);  // an interrupt sees the temporary or the target

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 
 namespace mrloc {
 
@@ -18,6 +19,10 @@ class Temporary {
   Temporary(const Temporary&) = delete;
   Temporary& operator=(const Temporary&) = delete;
   const std::filesystem::path& path() const { return tmp_; }
+  // Runs `create` (which creates path(), or its parent directories and path()) while no interrupt
+  // can remove temporaries, and throws, without running it, once one has: so that no thread
+  // re-creates a temporary the interrupt has just removed.
+  void Create(const std::function<void()>& create);
   // Renames path() over the target; throws std::runtime_error if that fails.
   void Commit();
 

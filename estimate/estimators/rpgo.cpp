@@ -5,6 +5,7 @@
 #include "estimate/common/check.h"
 #include "estimate/common/error.h"
 #include "estimate/estimators/warm_start_gate.h"
+#include "estimate/graph/chordal.h"
 #include "estimate/graph/gate.h"
 #include "estimate/graph/linearization.h"
 #include "estimate/graph/noise.h"
@@ -23,6 +24,8 @@ void RpgoOptions::Validate() const {
   ValidatePcm(pcm, pcm_exact_max, "rpgo");
   if (pcm > 0 && solver == RpgoSolver::kIncremental)
     throw UsageError("rpgo: pcm needs solver levenberg_marquardt or gradient_descent, not incremental");
+  if (init == RpgoInit::kChordal && solver == RpgoSolver::kIncremental)
+    throw UsageError("rpgo: init chordal needs solver levenberg_marquardt or gradient_descent, not incremental");
   if (robust.Active() && solver == RpgoSolver::kIncremental)
     throw UsageError("rpgo: robust_loss needs solver levenberg_marquardt or gradient_descent, not incremental");
 }
@@ -172,6 +175,7 @@ StepOutput Rpgo::Step(const StepInput& in) {
     for (const auto& [robot, T] : initial_) out.T_0i[robot] = values_[graph_.IndexOf({robot, in.k})];
     return out;
   }
+  if (options_.init == RpgoInit::kChordal) values_ = ChordalValues(graph_, options_.Cost());
   GraphCost cost = BuildCost(graph_, options_.Cost());  // once: the solve and the covariances
   if (pcm_) {
     // PCM (graph/pcm.h): the pose rows outside their pair's maximum consistent set are left out

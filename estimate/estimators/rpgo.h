@@ -35,10 +35,19 @@ inline constexpr std::string_view kRpgoSolverNames[] = {"levenberg_marquardt", "
                                                         "incremental"};
 inline std::span<const std::string_view> EnumNames(RpgoSolver) { return kRpgoSolverNames; }
 
+// Where each step's solve starts: the previous solution with dead reckoning for the new nodes
+// (the paper), or the chordal estimate of G(k) (graph/chordal.h: pose edges only).
+enum class RpgoInit { kWarm, kChordal };
+inline constexpr std::string_view kRpgoInitNames[] = {"warm", "chordal"};
+inline std::span<const std::string_view> EnumNames(RpgoInit) { return kRpgoInitNames; }
+
 struct RpgoOptions {
   // levenberg_marquardt | gradient_descent | incremental (above)
   RpgoSolver solver = RpgoSolver::kLevenbergMarquardt;
   double epsilon = 1e-9;        // stop when ‖grad f‖ ≤ ε, for every solver
+  // warm: the last solution and dead reckoning (the paper); chordal: every step from the chordal
+  // estimate of G(k), for pose-only sets, against the local minima of hard graphs (not incremental)
+  RpgoInit init = RpgoInit::kWarm;
   int max_iterations = 0;       // 0: the solver's default (LM 200, GD 100000, incremental 50)
   int pcm_exact_max = 40;  // PCM: exact maximum clique up to this many rows per pair, greedy above
   double alpha = GradientDescentOptions{}.alpha;                 // gradient descent: Armijo α
@@ -79,6 +88,7 @@ struct RpgoOptions {
   void VisitFields(FieldVisitor& v) {
     v("solver", solver);
     v("epsilon", epsilon);
+    v("init", init);
     v("max_iterations", max_iterations);
     v("alpha", alpha);
     v("beta", beta);

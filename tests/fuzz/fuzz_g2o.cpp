@@ -2,6 +2,7 @@
 // valid measurement set, i.e. it is written and read back by mrloc's own reader without an error,
 // and every pose is finite and unit.
 #include "datasets/io/g2o_io.h"
+#include "estimate/common/error.h"
 #include "datasets/io/measurement_io.h"
 #include "tests/fuzz/fuzz_util.h"
 
