@@ -1,3 +1,5 @@
+// Over 400 lines: batch is one pipeline (process the recorded runs, list the runs, run this rank's
+// share, aggregate), and its steps share the request and the run list; `tables` re-runs the last step.
 #include "pipeline/batch.h"
 
 #include <algorithm>
@@ -205,18 +207,6 @@ std::string AggregateBatch(const BatchRequest& request) {
 
 namespace {
 
-// "a\0b\0" and back: lists of paths or messages sent between the ranks.
-std::string Join(const std::vector<std::string>& items) {
-  std::string s;
-  for (const auto& i : items) s += i + '\0';
-  return s;
-}
-std::vector<std::string> Split(const std::string& s) {
-  std::vector<std::string> items;
-  for (std::size_t a = 0, b; (b = s.find('\0', a)) != std::string::npos; a = b + 1) items.push_back(s.substr(a, b - a));
-  return items;
-}
-
 // Recorded run directories (run.yaml) are processed into measurement sets first (cached), at
 // OUT/sets/NAME; the other trials are kept as they are. Appends what could not be processed to
 // *failures. Returns the trials, and whether any was a recorded run.
@@ -281,11 +271,10 @@ BatchReport RunBatch(const BatchRequest& original, const CommandIo& io_in) {
   {  // rank 0's trials and failures on every rank
     std::vector<std::string> k;
     for (const auto& p : kept) k.push_back(p.string());
-    const std::vector<std::string> sent = Split(cluster.Broadcast(Join(k) + (any_run ? "1" : "0") + '\0' + Join(process_failures)));
-    const std::size_t n = std::stoul(cluster.Broadcast(std::to_string(kept.size())));
-    kept.assign(sent.begin(), sent.begin() + static_cast<long>(n));
-    any_run = sent[n] == "1";
-    process_failures.assign(sent.begin() + static_cast<long>(n) + 1, sent.end());
+    const std::vector<std::string> trials = cluster.BroadcastList(k);
+    kept.assign(trials.begin(), trials.end());
+    any_run = cluster.Broadcast(any_run ? "1" : "0") == "1";
+    process_failures = cluster.BroadcastList(process_failures);
   }
   request.trials = kept;
   if (request.trials.empty()) throw InputError("batch: no trial could be processed (" + process_failures.front() + ")");
@@ -378,12 +367,12 @@ BatchReport RunBatch(const BatchRequest& original, const CommandIo& io_in) {
     lines.push_back(std::to_string(i) + ' ' + name(i) + ": " + f.what);
   }
   std::vector<std::pair<long, std::string>> failed;
-  for (const std::string& from : cluster.Gather(Join(lines)))
-    for (const std::string& l : Split(from)) failed.emplace_back(std::stol(l), l.substr(l.find(' ') + 1));
+  for (const std::string& l : cluster.GatherList(lines)) failed.emplace_back(std::stol(l), l.substr(l.find(' ') + 1));
   std::sort(failed.begin(), failed.end());
+  for (const auto& [i, what] : failed)  // the other ranks' failures, which only rank 0 reports
+    if (!cluster.Mine(i) && log) *log << "warning: " << what << "\n";
   for (const auto& f : failed) report.failures.push_back(f.second);
-  std::vector<std::string> all_failures = Split(cluster.Broadcast(Join(report.failures)));
-  report.failures = all_failures;
+  report.failures = cluster.BroadcastList(report.failures);
   // The runs done by every rank together: todo's size unless a rank ran what was not its share.
   report.runs = cluster.Sum(static_cast<long>(mine.size() - failed_here.size()));
   if (!cluster.root()) return report;  // rank 0 writes the rest

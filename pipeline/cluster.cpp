@@ -15,9 +15,33 @@ Cluster& Mutable() {
   static Cluster c;
   return c;
 }
+
+// "a\0b\0" and back: a list as one message.
+std::string Join(const std::vector<std::string>& items) {
+  std::string s;
+  for (const auto& i : items) s += i + '\0';
+  return s;
+}
+std::vector<std::string> Split(const std::string& s) {
+  std::vector<std::string> items;
+  for (std::size_t a = 0, b; (b = s.find('\0', a)) != std::string::npos; a = b + 1) items.push_back(s.substr(a, b - a));
+  return items;
+}
+
 }  // namespace
 
 const Cluster& ThisCluster() { return Mutable(); }
+
+std::vector<std::string> Cluster::BroadcastList(const std::vector<std::string>& items) const {
+  return Split(Broadcast(Join(items)));
+}
+
+std::vector<std::string> Cluster::GatherList(const std::vector<std::string>& items) const {
+  std::vector<std::string> all;
+  for (const std::string& from : Gather(Join(items)))
+    for (std::string& i : Split(from)) all.push_back(std::move(i));
+  return all;
+}
 
 bool BuiltWithMpi() {
 #ifdef MRLOC_HAVE_MPI

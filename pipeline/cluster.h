@@ -22,6 +22,10 @@ class Cluster {
   std::string Broadcast(const std::string& s) const;
   // Every rank's s, in rank order, on rank 0; empty elsewhere.
   std::vector<std::string> Gather(const std::string& s) const;
+  // Rank 0's list, on every rank.
+  std::vector<std::string> BroadcastList(const std::vector<std::string>& items) const;
+  // Every rank's items, concatenated in rank order, on rank 0; empty elsewhere.
+  std::vector<std::string> GatherList(const std::vector<std::string>& items) const;
   // The sum over the ranks, on every rank.
   long Sum(long v) const;
   // Under MPI, ends every rank of the launch with this exit status (MPI_Abort), so that no rank

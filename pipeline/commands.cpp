@@ -1,3 +1,5 @@
+// Over 400 lines: the library functions of the small commands (estimate, project, evaluate, crlb,
+// simulate), one each, sharing the YAML and file helpers at the top.
 #include "pipeline/commands.h"
 
 #include <algorithm>

@@ -525,7 +525,9 @@ int main(int argc, char** argv) {
   mrloc::InstallInterruptHandler();
   int code = 0;
   try {
-    code = Main(argc, argv);
+    code = Main(argc, argv);  // a command that ends normally ends so on every rank
+    mrloc::LeaveCluster();
+    return code;
   } catch (const mrloc::UserError& e) {  // bad input or usage
     std::cerr << who << ": error: " << e.what() << "\n";
     code = 2;
@@ -536,7 +538,7 @@ int main(int argc, char** argv) {
     std::cerr << who << ": error: " << e.what() << "\n";
     code = 1;
   }
-  if (code != 0) cluster.AbortLaunch(code);  // no rank may wait for this one
+  cluster.AbortLaunch(code);  // an error may be this rank's alone: no rank may wait for it
   mrloc::LeaveCluster();
   return code;
 }

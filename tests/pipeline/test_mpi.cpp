@@ -3,6 +3,7 @@
 // (MRLOC_HAVE_MPI); CI installs Open MPI (scripts/install-deps.sh).
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <map>
 
 #include "common/test_util.h"
@@ -79,6 +80,31 @@ TEST(Mpi, BatchOnThreeRanksWritesTheBytesOfOneProcessAndResumes) {
   const auto bad = Mpirun(3, "batch" + trials + " --estimators magic --out " + Q(tmp / "bad"));
   EXPECT_EQ(bad.exit_code, 2) << bad.err;
   EXPECT_NE(bad.err.find("magic"), std::string::npos) << bad.err;
+}
+
+// A run that fails on some rank is reported as one process reports it: the same failures.csv,
+// the other runs done, exit status 1 once everything is written.
+TEST(Mpi, AFailedRunIsReportedAsByOneProcess) {
+  TempDir tmp;
+  SimOptions o;
+  o.robots = 2;
+  o.steps = 10;
+  std::string trials;
+  for (int t = 0; t < 4; ++t) {
+    const fs::path dir = tmp / ("trials/trial_000" + std::to_string(t));
+    WriteMeasurementSet(dir, Simulate(o, static_cast<std::uint64_t>(20 + t)));
+    trials += " " + Q(dir);
+  }
+  { std::ofstream(tmp / "trials/trial_0002/inter_robot.csv", std::ios::app) << "garbage,line\n"; }
+  const std::string args = "batch" + trials + " --estimators dr,drpgo --bootstrap 10 --out ";
+  const auto serial = RunMrloc(args + Q(tmp / "out"));
+  EXPECT_EQ(serial.exit_code, 1) << serial.err;
+  fs::rename(tmp / "out", tmp / "serial");
+  const auto mpi = Mpirun(3, args + Q(tmp / "out"));
+  EXPECT_EQ(mpi.exit_code, 1) << mpi.err;
+  EXPECT_NE(ReadText(tmp / "out" / "failures.csv").find("trial_0002"), std::string::npos);
+  ExpectSameTree(tmp / "serial", tmp / "out");
+  EXPECT_NE(mpi.err.find("trial_0002 as-is/drpgo"), std::string::npos) << mpi.err;  // reported by rank 0
 }
 
 TEST(Mpi, ReproduceOnThreeRanksWritesTheBytesOfOneProcess) {
