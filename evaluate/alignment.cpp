@@ -107,12 +107,11 @@ std::vector<FittedAlignment> Align(const PoseTable& truth, const PoseTable& esti
   return fits;
 }
 
-std::vector<AteRow> Ate(const PoseTable& truth, const PoseTable& estimates) {
+std::vector<AteRow> Ate(const std::vector<PoseError>& errors) {
   std::map<int, AteRow> rows;
   std::map<int, double> sq, rot_sq;
-  for (const Pair& p : Matched(truth, estimates)) {
-    const double e = (p.estimate->translation() - p.truth->translation()).norm();
-    const double r = SO3::Distance(p.estimate->rotation(), p.truth->rotation());
+  for (const PoseError& p : errors) {
+    const double e = p.e_t.norm(), r = p.e_rot;
     for (const int robot : {0, p.id.robot}) {
       AteRow& a = rows[robot];
       a.robot = robot;

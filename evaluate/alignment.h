@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "estimate/graph/measurement_set.h"
+#include "evaluate/errors.h"
 
 namespace mrloc {
 
@@ -60,14 +61,14 @@ struct FittedAlignment {
 std::vector<FittedAlignment> Align(const PoseTable& truth, const PoseTable& estimates, const AlignOptions& options,
                                    PoseTable* aligned);
 
-// ATE of one robot (or, robot 0, of every matched pose): n, RMS, mean and max of ‖t̂ − t‖ (m),
-// and the RMS rotation angle (rad).
+// ATE of one robot (or, robot 0, of every matched pose) from a trial's errors (ComputeErrors of
+// the aligned estimates): n, RMS, mean and max of ‖t̂ − t‖ (m), and the RMS rotation angle (rad).
 struct AteRow {
   int robot = 0;
   long n = 0;
   double rmse = 0, mean = 0, max = 0, rot_rmse = 0;
 };
-std::vector<AteRow> Ate(const PoseTable& truth, const PoseTable& estimates);
+std::vector<AteRow> Ate(const std::vector<PoseError>& errors);
 
 // RPE of one robot over distance Δ (m): the pairs' count, RMS and mean translation error (m),
 // RMS and mean rotation angle (rad). Robots with no pair Δ apart have no row.

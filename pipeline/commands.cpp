@@ -266,12 +266,6 @@ EvaluateReport RunEvaluate(const EvaluateRequest& request, const CommandIo& io) 
     PoseTable estimates;
     for (const FittedAlignment& a : Align(truth, raw, request.align, &estimates))
       AlignmentLine(static_cast<long>(t + 1), request.align.method, a, &alignment_csv);
-    for (const AteRow& a : Ate(truth, estimates)) {
-      CsvLineWriter w(&ate_csv);
-      w.Int(static_cast<long>(t + 1));
-      a.robot == 0 ? w.Str("all") : w.Int(a.robot);
-      w.Int(a.n).Double(a.rmse).Double(a.mean).Double(a.max).Double(a.rot_rmse).End();
-    }
     for (const RpeRow& a : Rpe(truth, estimates, request.rpe_deltas)) {
       CsvLineWriter w(&rpe_csv);
       w.Int(static_cast<long>(t + 1)).Int(a.robot).Double(a.delta).Int(a.n);
@@ -279,6 +273,12 @@ EvaluateReport RunEvaluate(const EvaluateRequest& request, const CommandIo& io) 
     }
     MatchCounts counts;
     const std::vector<PoseError> trial = ComputeErrors(truth, estimates, &counts);
+    for (const AteRow& a : Ate(trial)) {  // of the errors.csv rows, computed once
+      CsvLineWriter w(&ate_csv);
+      w.Int(static_cast<long>(t + 1));
+      a.robot == 0 ? w.Str("all") : w.Int(a.robot);
+      w.Int(a.n).Double(a.rmse).Double(a.mean).Double(a.max).Double(a.rot_rmse).End();
+    }
     if (counts.estimates_without_truth > 0) {
       Log(io) << "warning: " << request.estimates[t].string() << ": "
               << counts.estimates_without_truth << " estimate rows have no truth row; not scored\n";

@@ -68,18 +68,20 @@ struct CliResult {
   std::string err;
 };
 
-// Runs `mrloc ARGS` (ARGS is shell-quoted by the caller) and captures its output.
-inline CliResult RunMrloc(const std::string& args) {
+// Runs the shell command `cmd` and captures its output.
+inline CliResult RunCommand(const std::string& cmd) {
   TempDir tmp;
-  const std::string cmd = std::string("'") + MRLOC_BINARY + "' " + args + " >'" +
-                          (tmp / "out").string() + "' 2>'" + (tmp / "err").string() + "' </dev/null";
-  const int status = std::system(cmd.c_str());
+  const std::string full = cmd + " >'" + (tmp / "out").string() + "' 2>'" + (tmp / "err").string() + "' </dev/null";
+  const int status = std::system(full.c_str());
   CliResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = ReadText(tmp / "out");
   r.err = ReadText(tmp / "err");
   return r;
 }
+
+// Runs `mrloc ARGS` (ARGS is shell-quoted by the caller) and captures its output.
+inline CliResult RunMrloc(const std::string& args) { return RunCommand(std::string("'") + MRLOC_BINARY + "' " + args); }
 
 #endif  // MRLOC_BINARY
 

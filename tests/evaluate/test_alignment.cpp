@@ -142,7 +142,7 @@ TEST(Alignment, AteAndRpeMatchHandComputedValues) {
     truth[{1, k}] = SE3(SO3(), Vec3(k, 0, 0));
     est[{1, k}] = SE3(SO3(), Vec3(1.1 * k, 0, 0));
   }
-  const auto ate = Ate(truth, est);
+  const auto ate = Ate(ComputeErrors(truth, est));
   ASSERT_EQ(ate.size(), 2u);  // all, robot 1
   double sq = 0;
   for (int k = 0; k <= 10; ++k) sq += 0.01 * k * k;
@@ -169,7 +169,7 @@ TEST(Alignment, AteAndRpeMatchHandComputedValues) {
   for (int k = 0; k <= 10; ++k) truth[{1, k}] = SE3(SO3(), Vec3(k, 0.01 / 1.1 * k * k, 0));
   const auto fit = Align(truth, est, o, &aligned);
   EXPECT_NEAR(fit[0].S.s, 1 / 1.1, 1e-9);
-  EXPECT_LT(Ate(truth, aligned)[0].rmse, 1e-9);
+  EXPECT_LT(Ate(ComputeErrors(truth, aligned))[0].rmse, 1e-9);
 }
 
 }  // namespace

@@ -39,12 +39,19 @@ void ExpectSameTree(const fs::path& a, const fs::path& b) {
 
 // mpirun as root needs --allow-run-as-root, and more ranks than cores --oversubscribe.
 test::CliResult Mpirun(int ranks, const std::string& args) {
-  const std::string mrloc = MRLOC_BINARY;
-  const std::string cmd = std::string(MRLOC_MPIEXEC) + " --allow-run-as-root --oversubscribe -np " + std::to_string(ranks) +
-                          " '" + mrloc + "' " + args;
-  TempDir tmp;
-  const int status = std::system((cmd + " >'" + (tmp / "out").string() + "' 2>'" + (tmp / "err").string() + "'").c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ReadText(tmp / "out"), ReadText(tmp / "err")};
+  return test::RunCommand(std::string(MRLOC_MPIEXEC) + " --allow-run-as-root --oversubscribe -np " +
+                          std::to_string(ranks) + " '" + MRLOC_BINARY + "' " + args);
+}
+
+// Four simulated trials under dir/trials (seeds seed..seed+3); returns them as arguments.
+std::string WriteTrials(const fs::path& dir, const SimOptions& o, std::uint64_t seed) {
+  std::string trials;
+  for (int t = 0; t < 4; ++t) {
+    const fs::path trial = dir / ("trials/trial_000" + std::to_string(t));
+    WriteMeasurementSet(trial, Simulate(o, seed + static_cast<std::uint64_t>(t)));
+    trials += " " + Q(trial);
+  }
+  return trials;
 }
 
 TEST(Mpi, BatchOnThreeRanksWritesTheBytesOfOneProcessAndResumes) {
@@ -52,12 +59,7 @@ TEST(Mpi, BatchOnThreeRanksWritesTheBytesOfOneProcessAndResumes) {
   SimOptions o;
   o.robots = 3;
   o.steps = 20;
-  std::string trials;
-  for (int t = 0; t < 4; ++t) {
-    const fs::path dir = tmp / ("trials/trial_000" + std::to_string(t));
-    WriteMeasurementSet(dir, Simulate(o, static_cast<std::uint64_t>(10 + t)));
-    trials += " " + Q(dir);
-  }
+  const std::string trials = WriteTrials(tmp.path(), o, 10);
   const std::string args = "batch" + trials + " --estimators dr,drpgo,rpgo --variants pose,bearing --bootstrap 20 --out ";
   const auto serial = RunMrloc(args + Q(tmp / "out"));
   ASSERT_EQ(serial.exit_code, 0) << serial.err;
@@ -89,12 +91,7 @@ TEST(Mpi, AFailedRunIsReportedAsByOneProcess) {
   SimOptions o;
   o.robots = 2;
   o.steps = 10;
-  std::string trials;
-  for (int t = 0; t < 4; ++t) {
-    const fs::path dir = tmp / ("trials/trial_000" + std::to_string(t));
-    WriteMeasurementSet(dir, Simulate(o, static_cast<std::uint64_t>(20 + t)));
-    trials += " " + Q(dir);
-  }
+  const std::string trials = WriteTrials(tmp.path(), o, 20);
   { std::ofstream(tmp / "trials/trial_0002/inter_robot.csv", std::ios::app) << "garbage,line\n"; }
   const std::string args = "batch" + trials + " --estimators dr,drpgo --bootstrap 10 --out ";
   const auto serial = RunMrloc(args + Q(tmp / "out"));
