@@ -13,6 +13,7 @@ add_library(mrloc_estimate
   estimator.cpp
   registry.cpp
   ${MRLOC_ESTIMATOR_SOURCES}
+  graph/certified_graph.cpp
   graph/chordal.cpp
   graph/cost.cpp
   graph/epgo_cost.cpp
@@ -27,11 +28,13 @@ add_library(mrloc_estimate
   graph/variant.cpp
   lie/se3.cpp
   lie/so3.cpp
+  solvers/certified.cpp
   solvers/epgo_levenberg_marquardt.cpp
   solvers/gradient_descent.cpp
   solvers/incremental_chain.cpp
   solvers/levenberg_marquardt.cpp
   solvers/robust.cpp
+  solvers/sync_problem.cpp
 )
 add_library(mrloc::estimate ALIAS mrloc_estimate)
 target_include_directories(mrloc_estimate PUBLIC ${PROJECT_SOURCE_DIR})

@@ -41,6 +41,15 @@ struct SolveSummary {
   double final_gradient_norm = 0;
   Termination termination = Termination::kNotIterative;
   long linear_iterations = 0;  // inner iterations of the linear solves (dmap: DCG iterations), if counted
+  // rpgo's solver certified (solvers/certified.h): initial_cost and final_cost are then SE-Sync's
+  // objective F, and this its certificate.
+  struct Certificate {
+    bool certified = false;            // λ_min(S) ≥ −δ verified: final_cost is within the bound of F*
+    double lower_bound = 0;            // certified: F* ≥ this
+    double suboptimality_bound = 0;    // certified: final_cost − F* ≤ this; else ∞
+    int rank = 0;                      // the staircase's last rank
+  };
+  std::optional<Certificate> certificate;
 };
 
 // What one robot sent over the simulated channel in one step.

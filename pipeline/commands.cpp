@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -105,6 +106,10 @@ EstimateReport RunEstimate(const EstimateRequest& request, const CommandIo& io) 
   long solves = 0, iterations = 0, linear_iterations = 0, messages = 0, numbers = 0, gated = 0, operations = 0;
   bool any_operations = false;
   double max_gradient = 0, max_numbers_per_message = 0;
+  // solver: certified's certificates (SolveSummary::certificate)
+  long certificates = 0, certified = 0;
+  double max_relative_bound = 0;
+  std::optional<SolveSummary> last_certified_solve;
   std::map<std::string_view, long> terminations;
   bool any_comm = false;
   for (const StepOutput& s : result.steps) {
@@ -115,6 +120,13 @@ EstimateReport RunEstimate(const EstimateRequest& request, const CommandIo& io) 
       linear_iterations += ss.linear_iterations;
       ++terminations[ToString(ss.termination)];
       max_gradient = std::max(max_gradient, ss.final_gradient_norm);
+      if (ss.certificate) {
+        ++certificates;
+        certified += ss.certificate->certified;
+        max_relative_bound = std::max(max_relative_bound, ss.certificate->suboptimality_bound /
+                                                              std::max(ss.final_cost, std::numeric_limits<double>::min()));
+        last_certified_solve = ss;
+      }
     }
     for (const auto& [robot, c] : s.sent) {
       messages += c.messages;
@@ -175,6 +187,18 @@ EstimateReport RunEstimate(const EstimateRequest& request, const CommandIo& io) 
   if (terminations.empty()) y << " {}";
   for (const auto& [name, count] : terminations) y << "\n  " << name << ": " << count;
   y << "\n";
+  if (certificates > 0) {
+    const SolveSummary::Certificate& c = *last_certified_solve->certificate;
+    y << "certificates:  # solver: certified (SE-Sync's objective F; docs/estimators.md)\n"
+      << "  solves: " << certificates << "\n"
+      << "  certified: " << certified << "  # solves whose global optimality was verified\n"
+      << "  max_relative_suboptimality_bound: " << (std::isfinite(max_relative_bound) ? FormatDouble(max_relative_bound) : ".inf")
+      << "  # (F − F*) / F ≤ this; .inf: a solve uncertified\n"
+      << "  last_objective: " << FormatDouble(last_certified_solve->final_cost) << "  # F of the last step's estimate\n"
+      << "  last_lower_bound: " << FormatDouble(c.certified ? c.lower_bound : 0.0) << "  # F* ≥ this (certified)\n"
+      << "  last_certified: " << (c.certified ? "true" : "false") << "\n"
+      << "  last_rank: " << c.rank << "  # the staircase's last rank\n";
+  }
   if (any_comm) {
     y << "channel:  # per robot per step in " << report.comm->filename().string() << "\n"
       << "  messages: " << messages << "\n"

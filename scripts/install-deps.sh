@@ -6,6 +6,7 @@ set -euo pipefail
 PACKAGES=(
   cmake ninja-build g++          # toolchain
   libeigen3-dev                  # estimate/: Lie groups and linear algebra
+  libspectra-dev                 # estimate/solvers/sync_problem.cpp: Lanczos for λ_min of the certificate (header-only)
   libyaml-cpp-dev                # pipeline/: config files
   libcli11-dev                   # pipeline/: the mrloc CLI
   libopencv-dev                  # evaluate/: plots; calib/, detect/: the image stages
@@ -17,6 +18,7 @@ PACKAGES=(
   libfuzzer-14-dev               # tests/fuzz: libFuzzer
   libopenmpi-dev openmpi-bin     # pipeline/cluster.h: mpirun -np N mrloc batch (optional at build time)
   gnuplot-nox                    # evaluate/plot.h: the SVG and PDF of every figure
+  libceres-dev                   # bench/bench_certified.cpp: Ceres' LM, the reference timings (optional at build time)
 )
 
 missing=()

@@ -27,7 +27,7 @@ mrloc_test(test_estimate LIBS mrloc::estimate mrloc::datasets mrloc::evaluate
            estimate/test_incremental_chain.cpp estimate/test_robust.cpp
            estimate/test_robust_epgo.cpp estimate/test_pcm.cpp
            estimate/test_ci_ekf.cpp estimate/test_sci_ekf.cpp estimate/test_drpgo_cov.cpp
-           estimate/test_chordal.cpp)
+           estimate/test_chordal.cpp estimate/test_certified.cpp)
 mrloc_test(test_datasets LIBS mrloc::datasets opencv_imgproc opencv_calib3d
            SOURCES datasets/test_measurement_io.cpp datasets/test_sim.cpp datasets/test_vmf.cpp
            datasets/test_renderer.cpp datasets/test_odometry.cpp datasets/test_mrclam.cpp
@@ -45,7 +45,8 @@ mrloc_test(test_pipeline LIBS mrloc::pipeline opencv_imgcodecs
            pipeline/test_reproduce.cpp pipeline/test_image_cli.cpp pipeline/test_process.cpp
            pipeline/test_golden.cpp pipeline/test_module_cli.cpp
            pipeline/test_stage.cpp pipeline/test_noise_calibration.cpp pipeline/test_counts.cpp
-           pipeline/test_rejection.cpp pipeline/test_interrupt.cpp pipeline/test_exchange_cli.cpp)
+           pipeline/test_rejection.cpp pipeline/test_interrupt.cpp pipeline/test_exchange_cli.cpp
+           pipeline/test_certified_cli.cpp)
 target_compile_definitions(test_pipeline PRIVATE MRLOC_BINARY="$<TARGET_FILE:mrloc>")
 if(MRLOC_HAVE_MPI)  # mpirun -np 3 against one process (pipeline/cluster.h)
   mrloc_test(test_mpi LIBS mrloc::datasets SOURCES pipeline/test_mpi.cpp)

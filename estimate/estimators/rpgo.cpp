@@ -5,6 +5,7 @@
 #include "estimate/common/check.h"
 #include "estimate/common/error.h"
 #include "estimate/estimators/warm_start_gate.h"
+#include "estimate/graph/certified_graph.h"
 #include "estimate/graph/chordal.h"
 #include "estimate/graph/gate.h"
 #include "estimate/graph/linearization.h"
@@ -28,6 +29,19 @@ void RpgoOptions::Validate() const {
     throw UsageError("rpgo: init chordal needs solver levenberg_marquardt or gradient_descent, not incremental");
   if (robust.Active() && solver == RpgoSolver::kIncremental)
     throw UsageError("rpgo: robust_loss needs solver levenberg_marquardt or gradient_descent, not incremental");
+  if (solver == RpgoSolver::kCertified && (robust.Active() || pcm > 0))
+    throw UsageError("rpgo: solver certified solves the least-squares objective: no robust_loss, no pcm");
+  Certified().Validate();
+}
+
+CertifiedOptions RpgoOptions::Certified() const {
+  CertifiedOptions o;
+  o.rank = certified_rank;
+  o.max_rank = certified_max_rank;
+  o.certificate_tolerance = certificate_tolerance;
+  o.preconditioner = certified_preconditioner;
+  if (max_iterations > 0) o.max_iterations = max_iterations;
+  return o;
 }
 
 GradientDescentOptions RpgoOptions::Gd() const {
@@ -115,6 +129,22 @@ void Rpgo::Reset(const Priors& priors) {
   if (options_.pcm > 0) pcm_.emplace(options_.pcm, options_.pcm_exact_max);
 }
 
+SolveSummary Rpgo::StepCertified() {
+  const CostOptions cost = options_.Cost();
+  const std::vector<SE3> start = options_.init == RpgoInit::kChordal ? ChordalValues(graph_, cost) : values_;
+  CertifiedResult r;
+  values_ = SolveGraphCertified(graph_, start, cost, options_.Certified(), &r);
+  SolveSummary s;
+  s.initial_cost = r.initial_objective;
+  s.final_cost = r.objective;
+  s.iterations = r.iterations;
+  s.linear_iterations = r.inner_iterations;
+  s.final_gradient_norm = r.gradient_norm;
+  s.termination = r.converged ? Termination::kGradientTolerance : Termination::kMaxIterations;
+  s.certificate = SolveSummary::Certificate{r.certified, r.lower_bound, r.suboptimality_bound, r.rank};
+  return s;
+}
+
 SolveSummary Rpgo::StepIncremental(std::size_t old_edges, const std::map<int, SE3>& warm, StepOutput* out) {
   const int k = graph_.step();
   const int r = chain_.block_nodes();
@@ -173,6 +203,12 @@ StepOutput Rpgo::Step(const StepInput& in) {
   if (options_.solver == RpgoSolver::kIncremental) {
     out.solves.push_back(StepIncremental(old_edges, warm, &out));
     for (const auto& [robot, T] : initial_) out.T_0i[robot] = values_[graph_.IndexOf({robot, in.k})];
+    return out;
+  }
+  if (options_.solver == RpgoSolver::kCertified) {
+    out.solves.push_back(StepCertified());
+    for (const auto& [robot, T] : initial_) out.T_0i[robot] = values_[graph_.IndexOf({robot, in.k})];
+    if (options_.weighting == Weighting::kCovariance) out.cov = Covariances(BuildCost(graph_, options_.Cost()), in.k);
     return out;
   }
   if (options_.init == RpgoInit::kChordal) values_ = ChordalValues(graph_, options_.Cost());

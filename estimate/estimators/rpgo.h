@@ -15,6 +15,10 @@
 // only the steps the new measurements move by more than the relinearization threshold, so its
 // cost does not grow with k: for whole recorded runs (a 4,500-step MR.CLAM dataset). It stops
 // on the same ‖grad f‖ ≤ ε, or when no step from the linearization point exceeds the threshold.
+// With `solver: certified` (graph/certified_graph.h; SE-Sync, Rosen et al., IJRR 2019) a step
+// minimizes SE-Sync's chordal objective F (κ, τ from the weighting, not eq. (3)–(4)) by its
+// semidefinite relaxation and certifies the global optimum, or reports that it could not: for
+// pose-only sets, from the warm start or init: chordal (SE-Sync's).
 #pragma once
 
 #include <optional>
@@ -23,6 +27,7 @@
 #include "estimate/estimator.h"
 #include "estimate/graph/graph.h"
 #include "estimate/graph/pcm.h"
+#include "estimate/solvers/certified.h"
 #include "estimate/solvers/gradient_descent.h"
 #include "estimate/solvers/incremental_chain.h"
 #include "estimate/solvers/levenberg_marquardt.h"
@@ -30,9 +35,9 @@
 
 namespace mrloc {
 
-enum class RpgoSolver { kLevenbergMarquardt, kGradientDescent, kIncremental };
+enum class RpgoSolver { kLevenbergMarquardt, kGradientDescent, kIncremental, kCertified };
 inline constexpr std::string_view kRpgoSolverNames[] = {"levenberg_marquardt", "gradient_descent",
-                                                        "incremental"};
+                                                        "incremental", "certified"};
 inline std::span<const std::string_view> EnumNames(RpgoSolver) { return kRpgoSolverNames; }
 
 // Where each step's solve starts: the previous solution with dead reckoning for the new nodes
@@ -42,7 +47,7 @@ inline constexpr std::string_view kRpgoInitNames[] = {"warm", "chordal"};
 inline std::span<const std::string_view> EnumNames(RpgoInit) { return kRpgoInitNames; }
 
 struct RpgoOptions {
-  // levenberg_marquardt | gradient_descent | incremental (above)
+  // levenberg_marquardt | gradient_descent | incremental | certified (above)
   RpgoSolver solver = RpgoSolver::kLevenbergMarquardt;
   double epsilon = 1e-9;        // stop when ‖grad f‖ ≤ ε, for every solver
   // warm: the last solution and dead reckoning (the paper); chordal: every step from the chordal
@@ -83,6 +88,13 @@ struct RpgoOptions {
   // outlier rejection: a robust loss on the inter-robot and landmark edges of G(k), re-decided at
   // every step (solvers/robust.h); none by default, the papers' cost. Not with solver: incremental
   RobustOptions robust;
+  // certified: δ = this·f/(dn) in λ_min(S) ≥ −δ, so a certificate bounds the relative
+  // suboptimality by about this (solvers/certified.h)
+  double certificate_tolerance = CertifiedOptions{}.certificate_tolerance;
+  int certified_rank = CertifiedOptions{}.rank;  // certified: the staircase's first rank (at least d)
+  int certified_max_rank = CertifiedOptions{}.max_rank;  // certified: give up, uncertified, beyond
+  // certified: auto | data | curvature, the conjugate gradients' preconditioner (certified.h)
+  SyncPreconditioner certified_preconditioner = CertifiedOptions{}.preconditioner;
 
   void Validate() const;
   void VisitFields(FieldVisitor& v) {
@@ -105,11 +117,16 @@ struct RpgoOptions {
     v("pcm", pcm);
     v("pcm_exact_max", pcm_exact_max);
     robust.VisitFields(v);
+    v("certified_rank", certified_rank);
+    v("certified_max_rank", certified_max_rank);
+    v("certificate_tolerance", certificate_tolerance);
+    v("certified_preconditioner", certified_preconditioner);
   }
   CostOptions Cost() const { return {weighting, bearing_residual, known_prior_sigma}; }
   GradientDescentOptions Gd() const;
   LevenbergMarquardtOptions Lm() const;
   IncrementalOptions Incremental() const;
+  CertifiedOptions Certified() const;
 };
 
 class Rpgo final : public RegisteredEstimator<Rpgo> {
@@ -134,6 +151,8 @@ class Rpgo final : public RegisteredEstimator<Rpgo> {
  private:
   // Each robot's marginal covariance at step k in the cost of G(k) (linearization.h).
   std::map<int, Mat6> Covariances(const GraphCost& cost, int k) const;
+  // Step k with solver: certified, after the graph has grown.
+  SolveSummary StepCertified();
   // Step k with solver: incremental, after the graph has grown (values_ follow the chain).
   SolveSummary StepIncremental(std::size_t old_edges, const std::map<int, SE3>& warm, StepOutput* out);
   RpgoOptions options_;

@@ -66,6 +66,21 @@ Eigen::MatrixXd SolveNormal(int n, const std::vector<Pose>& edges, const std::ve
 
 }  // namespace
 
+ChordalWeights ChordalWeightsOf(const Edge& e, const CostOptions& options) {
+  if (options.weighting != Weighting::kCovariance) return {};
+  const Covariance S = WeightingCovariance(e, options);
+  return {3 / (2 * S.bottomRightCorner(3, 3).trace()), 3 / S.topLeftCorner(3, 3).trace()};
+}
+
+const PoseMeasurement& PoseEdgeOf(const Edge& e, std::string_view who) {
+  const auto* z = std::get_if<PoseMeasurement>(&e.z);
+  if (!z || e.kind == EdgeKind::kLandmark)
+    throw InputError(std::string(who) + " covers pose edges only; robot " + std::to_string(e.from.robot) +
+                     " at step " + std::to_string(e.from.k) + " has a " + std::string(ToString(TypeOf(e.z))) + " " +
+                     std::string(ToString(e.kind)) + " edge");
+  return *z;
+}
+
 std::vector<SE3> ChordalValues(const MeasurementGraph& graph, const CostOptions& options) {
   // Variables: every node but the grounded one, in node order.
   std::vector<int> var(graph.nodes().size(), -1);
@@ -74,19 +89,10 @@ std::vector<SE3> ChordalValues(const MeasurementGraph& graph, const CostOptions&
     if (graph.nodes()[i].robot != 0) var[i] = n++;
   std::vector<Pose> edges;
   for (const Edge& e : graph.edges()) {
-    const auto* z = std::get_if<PoseMeasurement>(&e.z);
-    if (!z || e.kind == EdgeKind::kLandmark)
-      throw InputError("chordal initialization covers pose edges only; robot " + std::to_string(e.from.robot) +
-                       " at step " + std::to_string(e.from.k) + " has a " + std::string(ToString(TypeOf(e.z))) +
-                       " " + std::string(ToString(e.kind)) + " edge");
-    double kappa = 1, tau = 1;
-    if (options.weighting == Weighting::kCovariance) {
-      const Covariance S = WeightingCovariance(e, options);
-      kappa = 3 / (2 * S.bottomRightCorner(3, 3).trace());
-      tau = 3 / S.topLeftCorner(3, 3).trace();
-    }
+    const PoseMeasurement& z = PoseEdgeOf(e, "chordal initialization");
+    const ChordalWeights w = ChordalWeightsOf(e, options);
     edges.push_back({var[static_cast<std::size_t>(graph.IndexOf(e.from))], var[static_cast<std::size_t>(graph.IndexOf(e.to))],
-                     z->T_ij, kappa, tau});
+                     z.T_ij, w.kappa, w.tau});
   }
   std::vector<SE3> out(graph.nodes().size());
   if (n == 0) return out;

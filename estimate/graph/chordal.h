@@ -22,4 +22,12 @@ namespace mrloc {
 // grounded node (its rotation is then undetermined).
 std::vector<SE3> ChordalValues(const MeasurementGraph& graph, const CostOptions& options = {});
 
+// The isotropic weights of a pose edge, as above (shared with certified_graph.h).
+struct ChordalWeights {
+  double kappa = 1, tau = 1;
+};
+ChordalWeights ChordalWeightsOf(const Edge& e, const CostOptions& options);
+// e's pose measurement; an InputError, "`who` covers pose edges only; …" naming e, for any other.
+const PoseMeasurement& PoseEdgeOf(const Edge& e, std::string_view who);
+
 }  // namespace mrloc

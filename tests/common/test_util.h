@@ -10,6 +10,9 @@
 #include <sstream>
 #include <string>
 
+#include <Eigen/Geometry>
+
+#include "datasets/io/csv.h"
 #include "estimate/common/error.h"
 #include "estimate/graph/measurement_set.h"
 
@@ -86,6 +89,15 @@ inline CliResult RunMrloc(const std::string& args) { return RunCommand(std::stri
 #endif  // MRLOC_BINARY
 
 inline std::string Q(const fs::path& p) { return "'" + p.string() + "'"; }
+
+// A pose as the cells of g2o's VERTEX_SE3:QUAT and EDGE_SE3:QUAT: " x y z qx qy qz qw".
+inline std::string G2oPoseCells(const SE3& T) {
+  const Eigen::Quaterniond q = T.rotation().ToQuaternion();
+  std::string s;
+  for (const double v : {T.translation().x(), T.translation().y(), T.translation().z(), q.x(), q.y(), q.z(), q.w()})
+    s += " " + FormatDouble(v);
+  return s;
+}
 
 // The message of the InputError or UsageError f throws; "" if it throws none.
 inline std::string ErrorOf(const std::function<void()>& f) {

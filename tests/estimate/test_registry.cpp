@@ -49,7 +49,7 @@ TEST(Registry, TraitsOrderAndDefaults) {
 }
 
 TEST(Fields, EnumNamesRoundTrip) {
-  EXPECT_EQ(JoinChoices(kRpgoSolverNames), "levenberg_marquardt, gradient_descent or incremental");
+  EXPECT_EQ(JoinChoices(kRpgoSolverNames), "levenberg_marquardt, gradient_descent, incremental or certified");
 }
 
 }  // namespace

@@ -99,7 +99,7 @@ TEST(Config, EstimatorSectionsSetOptionsAndReportThem) {
   EXPECT_NE(r.options_yaml.find("  beta: 0.7\n"), std::string::npos);
   test::WriteText(f, "rpgo:\n  solver: newton\n");
   EXPECT_EQ(ErrorOf([&] { MakeEstimator("rpgo", f); }),
-            f.string() + ":2: rpgo.solver: expected levenberg_marquardt, gradient_descent or incremental, got 'newton'");
+            f.string() + ":2: rpgo.solver: expected levenberg_marquardt, gradient_descent, incremental or certified, got 'newton'");
   test::WriteText(f, "drpgo:\n  beta: 1.5\n");
   EXPECT_NE(ErrorOf([&] { MakeEstimator("drpgo", f); }).find("beta must be in (0, 1)"), std::string::npos);
 }

@@ -27,11 +27,17 @@ TEST(Counts, CountRunSumsEachRobotsStepsAndTheTeamsIterations) {
   r.steps.resize(3);
   r.steps[0].sent = {{0, {2, 12}}, {1, {1, 6}}};
   r.steps[0].operations = {{0, 100}};
-  r.steps[0].solves = {SolveSummary{.robot = 0, .iterations = 3, .linear_iterations = 40},
-                       SolveSummary{.robot = 1, .iterations = 2}};
+  const auto solve = [](int robot, int iterations, long linear_iterations) {
+    SolveSummary s;
+    s.robot = robot;
+    s.iterations = iterations;
+    s.linear_iterations = linear_iterations;
+    return s;
+  };
+  r.steps[0].solves = {solve(0, 3, 40), solve(1, 2, 0)};
   r.steps[2].sent = {{1, {4, 30}}};
   r.steps[2].operations = {{1, 7}};
-  r.steps[2].solves = {SolveSummary{.robot = 0, .iterations = 5, .linear_iterations = 2}};
+  r.steps[2].solves = {solve(0, 5, 2)};
   const auto c = CountRun(r);
   ASSERT_EQ(c.size(), 2u);
   EXPECT_EQ(c[0].robot, 0);

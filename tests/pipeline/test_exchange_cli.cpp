@@ -25,14 +25,6 @@ using test::RunMrloc;
 using test::TempDir;
 using test::WriteText;
 
-std::string PoseCells(const SE3& T) {  // x y z qx qy qz qw
-  const Eigen::Quaterniond q = T.rotation().ToQuaternion();
-  std::string s;
-  for (const double v : {T.translation().x(), T.translation().y(), T.translation().z(), q.x(), q.y(), q.z(), q.w()})
-    s += " " + FormatDouble(v);
-  return s;
-}
-
 TEST(ExchangeCli, ANoiseFreeG2oGraphIsSolvedExactlyAfterImport) {
   TempDir tmp;
   std::mt19937 rng(5);
@@ -44,12 +36,12 @@ TEST(ExchangeCli, ANoiseFreeG2oGraphIsSolvedExactlyAfterImport) {
     truth[id] = SE3::Exp((Vec6() << 3 * n(rng), 3 * n(rng), n(rng), n(rng), n(rng), n(rng)).finished());
     // The anchor at its true value; the others 0.05 off: the solver must move them.
     const SE3 start = id == 5 ? truth[id] : truth[id] * SE3::Exp(Vec6::Constant(0.05));
-    g2o += "VERTEX_SE3:QUAT " + std::to_string(id) + PoseCells(start) + "\n";
+    g2o += "VERTEX_SE3:QUAT " + std::to_string(id) + test::G2oPoseCells(start) + "\n";
   }
   const std::string info = " 4 0 0 0 0 0 4 0 0 0 0 4 0 0 0 9 0 0 9 0 9";
   const std::pair<long, long> edges[] = {{5, 2}, {2, 9}, {9, 0}, {0, 11}, {11, 4}, {4, 5}, {2, 11}};
   for (const auto& [i, j] : edges)
-    g2o += "EDGE_SE3:QUAT " + std::to_string(i) + " " + std::to_string(j) + PoseCells(truth[i].Inverse() * truth[j]) + info + "\n";
+    g2o += "EDGE_SE3:QUAT " + std::to_string(i) + " " + std::to_string(j) + test::G2oPoseCells(truth[i].Inverse() * truth[j]) + info + "\n";
   g2o += "VERTEX_TRACKXYZ 99 0 0 0\n";
   WriteText(tmp / "g.g2o", g2o);
   const auto imp = RunMrloc("import g2o " + Q(tmp / "g.g2o") + " --out " + Q(tmp / "set"));
