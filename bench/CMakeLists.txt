@@ -16,7 +16,6 @@ target_compile_definitions(bench_detect PRIVATE MRLOC_CONFIG_DIR="${PROJECT_SOUR
 
 add_executable(bench_certified bench_certified.cpp)
 target_link_libraries(bench_certified PRIVATE mrloc::estimate mrloc::datasets benchmark::benchmark_main mrloc_warnings)
-target_compile_definitions(bench_certified PRIVATE MRLOC_G2O_DIR="${PROJECT_SOURCE_DIR}/../shared/data/g2o")
 # Ceres (libceres-dev, optional): the reference timings in the same run.
 find_package(Ceres QUIET)
 if(Ceres_FOUND)

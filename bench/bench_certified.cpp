@@ -1,5 +1,5 @@
-// Issue 21's benchmark: on the SE-Sync benchmark graphs (parking-garage, sphere2500, torus3D;
-// ../shared/data/g2o, or $MRLOC_G2O_DIR), the time of
+// Issue 21's benchmark: on the SE-Sync benchmark graphs (parking-garage.g2o, sphere2500.g2o and
+// torus3D.g2o, as SE-Sync distributes them, in the directory $MRLOC_G2O_DIR), the time of
 //   - BM_Certified: the certified solve (chordal start, Riemannian staircase, certificate,
 //     rounding: certified_graph.h), the default `rpgo` `solver: certified` path;
 //   - BM_LmChordal and BM_LmOdometry: rpgo's Levenberg–Marquardt (weighting: covariance) from the
@@ -31,7 +31,7 @@ constexpr const char* kFiles[] = {"parking-garage.g2o", "sphere2500.g2o", "torus
 
 struct Loaded {
   MeasurementGraph graph;
-  std::vector<SE3> chordal, odometry;
+  std::vector<SE3> odometry;
 };
 
 CostOptions Weighted() {
@@ -40,9 +40,14 @@ CostOptions Weighted() {
   return c;
 }
 
-std::filesystem::path G2oDir() {
+// $MRLOC_G2O_DIR (the graphs are not part of the repository).
+std::filesystem::path G2oDir() { return std::getenv("MRLOC_G2O_DIR"); }
+// False, with the benchmark skipped, when $MRLOC_G2O_DIR is not set.
+bool HaveGraphs(benchmark::State& state) {
   const char* env = std::getenv("MRLOC_G2O_DIR");
-  return env ? env : MRLOC_G2O_DIR;
+  if (env && *env) return true;
+  state.SkipWithError("set MRLOC_G2O_DIR to the directory of parking-garage.g2o, sphere2500.g2o and torus3D.g2o");
+  return false;
 }
 
 const Loaded& Load(long which) {
@@ -52,7 +57,6 @@ const Loaded& Load(long which) {
   const G2oImport imp = G2oToMeasurementSet(g2o);
   Loaded l;
   l.graph = BuildGraph(imp.set, 0);
-  l.chordal = ChordalValues(l.graph, Weighted());
   // Odometry: robot r is vertex ids[r − 1]; compose the edges between consecutive ids.
   std::map<std::pair<long, long>, SE3> edge;
   for (const G2oEdge& e : g2o.edges) edge.emplace(std::pair{e.from, e.to}, e.T_from_to);
@@ -77,6 +81,7 @@ const Loaded& Load(long which) {
 }
 
 void BM_Certified(benchmark::State& state) {
+  if (!HaveGraphs(state)) return;
   const Loaded& l = Load(state.range(0));
   CertifiedResult r;
   for (auto _ : state) {
@@ -92,14 +97,15 @@ void BM_Certified(benchmark::State& state) {
   state.counters["cg_iterations"] = static_cast<double>(r.inner_iterations);
 }
 
-void RunLm(benchmark::State& state, const std::vector<SE3>& start, bool chordal) {
+void RunLm(benchmark::State& state, bool chordal) {
+  if (!HaveGraphs(state)) return;
   const Loaded& l = Load(state.range(0));
   RpgoOptions o;
   o.weighting = Weighting::kCovariance;
   std::vector<SE3> x;
   SolveSummary s;
   for (auto _ : state) {
-    x = chordal ? ChordalValues(l.graph, Weighted()) : start;
+    x = chordal ? ChordalValues(l.graph, Weighted()) : l.odometry;
     s = SolveGraph(l.graph, &x, o);
   }
   state.SetLabel(kFiles[state.range(0)]);
@@ -108,8 +114,8 @@ void RunLm(benchmark::State& state, const std::vector<SE3>& start, bool chordal)
   state.counters["gradient_norm"] = s.final_gradient_norm;
 }
 
-void BM_LmChordal(benchmark::State& state) { RunLm(state, {}, true); }
-void BM_LmOdometry(benchmark::State& state) { RunLm(state, Load(state.range(0)).odometry, false); }
+void BM_LmChordal(benchmark::State& state) { RunLm(state, true); }
+void BM_LmOdometry(benchmark::State& state) { RunLm(state, false); }
 
 #ifdef MRLOC_HAVE_CERES
 struct ErrorTerm {
@@ -133,6 +139,7 @@ struct ErrorTerm {
 };
 
 void BM_Ceres(benchmark::State& state) {
+  if (!HaveGraphs(state)) return;
   const G2oGraph g2o = ReadG2o(G2oDir() / kFiles[state.range(0)]);
   std::map<long, std::size_t> index;
   for (const G2oVertex& v : g2o.vertices) index.emplace(v.id, index.size());

@@ -56,6 +56,36 @@ bool SamePath(const fs::path& a, const fs::path& b) {
   return fs::exists(a, ec) && fs::exists(b, ec) && fs::equivalent(a, b, ec);
 }
 
+// summary.yaml's `certificates:` block, from the solves of rpgo's solver: certified
+// (SolveSummary::certificate); "" when no solve carries one.
+std::string CertificatesYaml(const RunResult& result) {
+  long solves = 0, certified = 0;
+  double max_relative_bound = 0;
+  const SolveSummary* last = nullptr;
+  for (const StepOutput& s : result.steps)
+    for (const SolveSummary& ss : s.solves) {
+      if (!ss.certificate) continue;
+      ++solves;
+      certified += ss.certificate->certified;
+      max_relative_bound = std::max(max_relative_bound, ss.certificate->suboptimality_bound /
+                                                            std::max(ss.final_cost, std::numeric_limits<double>::min()));
+      last = &ss;
+    }
+  if (!last) return "";
+  const SolveSummary::Certificate& c = *last->certificate;
+  std::ostringstream y;
+  y << "certificates:  # solver: certified (SE-Sync's objective F; docs/estimators.md)\n"
+    << "  solves: " << solves << "\n"
+    << "  certified: " << certified << "  # solves whose global optimality was verified\n"
+    << "  max_relative_suboptimality_bound: " << (std::isfinite(max_relative_bound) ? FormatDouble(max_relative_bound) : ".inf")
+    << "  # (F − F*) / F ≤ this; .inf: a solve uncertified\n"
+    << "  last_objective: " << FormatDouble(last->final_cost) << "  # F of the last step's estimate\n"
+    << "  last_lower_bound: " << FormatDouble(c.certified ? c.lower_bound : 0.0) << "  # F* ≥ this (certified)\n"
+    << "  last_certified: " << (c.certified ? "true" : "false") << "\n"
+    << "  last_rank: " << c.rank << "  # the staircase's last rank\n";
+  return y.str();
+}
+
 }  // namespace
 
 std::string ListEstimators() {
@@ -106,10 +136,6 @@ EstimateReport RunEstimate(const EstimateRequest& request, const CommandIo& io) 
   long solves = 0, iterations = 0, linear_iterations = 0, messages = 0, numbers = 0, gated = 0, operations = 0;
   bool any_operations = false;
   double max_gradient = 0, max_numbers_per_message = 0;
-  // solver: certified's certificates (SolveSummary::certificate)
-  long certificates = 0, certified = 0;
-  double max_relative_bound = 0;
-  std::optional<SolveSummary> last_certified_solve;
   std::map<std::string_view, long> terminations;
   bool any_comm = false;
   for (const StepOutput& s : result.steps) {
@@ -120,13 +146,6 @@ EstimateReport RunEstimate(const EstimateRequest& request, const CommandIo& io) 
       linear_iterations += ss.linear_iterations;
       ++terminations[ToString(ss.termination)];
       max_gradient = std::max(max_gradient, ss.final_gradient_norm);
-      if (ss.certificate) {
-        ++certificates;
-        certified += ss.certificate->certified;
-        max_relative_bound = std::max(max_relative_bound, ss.certificate->suboptimality_bound /
-                                                              std::max(ss.final_cost, std::numeric_limits<double>::min()));
-        last_certified_solve = ss;
-      }
     }
     for (const auto& [robot, c] : s.sent) {
       messages += c.messages;
@@ -187,18 +206,7 @@ EstimateReport RunEstimate(const EstimateRequest& request, const CommandIo& io) 
   if (terminations.empty()) y << " {}";
   for (const auto& [name, count] : terminations) y << "\n  " << name << ": " << count;
   y << "\n";
-  if (certificates > 0) {
-    const SolveSummary::Certificate& c = *last_certified_solve->certificate;
-    y << "certificates:  # solver: certified (SE-Sync's objective F; docs/estimators.md)\n"
-      << "  solves: " << certificates << "\n"
-      << "  certified: " << certified << "  # solves whose global optimality was verified\n"
-      << "  max_relative_suboptimality_bound: " << (std::isfinite(max_relative_bound) ? FormatDouble(max_relative_bound) : ".inf")
-      << "  # (F − F*) / F ≤ this; .inf: a solve uncertified\n"
-      << "  last_objective: " << FormatDouble(last_certified_solve->final_cost) << "  # F of the last step's estimate\n"
-      << "  last_lower_bound: " << FormatDouble(c.certified ? c.lower_bound : 0.0) << "  # F* ≥ this (certified)\n"
-      << "  last_certified: " << (c.certified ? "true" : "false") << "\n"
-      << "  last_rank: " << c.rank << "  # the staircase's last rank\n";
-  }
+  y << CertificatesYaml(result);
   if (any_comm) {
     y << "channel:  # per robot per step in " << report.comm->filename().string() << "\n"
       << "  messages: " << messages << "\n"

@@ -200,14 +200,18 @@ StepOutput Rpgo::Step(const StepInput& in) {
     const PoseId id = graph_.nodes()[u];
     values_[u] = id.robot == 0 ? SE3::Identity() : warm.at(id.robot);
   }
+  // Each robot's estimate: node (i, k) of the step-k solution.
+  const auto report_newest = [&] {
+    for (const auto& [robot, T] : initial_) out.T_0i[robot] = values_[graph_.IndexOf({robot, in.k})];
+  };
   if (options_.solver == RpgoSolver::kIncremental) {
     out.solves.push_back(StepIncremental(old_edges, warm, &out));
-    for (const auto& [robot, T] : initial_) out.T_0i[robot] = values_[graph_.IndexOf({robot, in.k})];
+    report_newest();
     return out;
   }
   if (options_.solver == RpgoSolver::kCertified) {
     out.solves.push_back(StepCertified());
-    for (const auto& [robot, T] : initial_) out.T_0i[robot] = values_[graph_.IndexOf({robot, in.k})];
+    report_newest();
     if (options_.weighting == Weighting::kCovariance) out.cov = Covariances(BuildCost(graph_, options_.Cost()), in.k);
     return out;
   }
@@ -238,9 +242,7 @@ StepOutput Rpgo::Step(const StepInput& in) {
     }
   }
   std::sort(out.rejected.begin(), out.rejected.end());
-  for (const auto& [robot, T] : initial_) {
-    out.T_0i[robot] = values_[graph_.IndexOf({robot, in.k})];
-  }
+  report_newest();
   if (options_.weighting == Weighting::kCovariance && out.cov.empty()) out.cov = Covariances(cost, in.k);
   return out;
 }

@@ -118,8 +118,7 @@ Eigen::MatrixXd MinimizeOnStiefel(const SyncProblem& p, Eigen::MatrixXd X, const
     if (o.preconditioner == SyncPreconditioner::kAuto && s.iterations > kNewtonSwitch) newton = true;
     ++result->iterations;
     result->inner_iterations += s.iterations;
-    const Eigen::MatrixXd X_new = p.Retract(X, s.eta);
-    const Eigen::MatrixXd QX_new = p.QProduct(X_new);
+    Eigen::MatrixXd X_new = p.Retract(X, s.eta);
     const double f_new = p.Objective(X_new);
     const double model = -(Inner(g, s.eta) + 0.5 * Inner(s.eta, s.Heta));
     // ρ regularized against rounding in f − f_new near convergence (Manopt's, relative to f only:
@@ -135,8 +134,8 @@ Eigen::MatrixXd MinimizeOnStiefel(const SyncProblem& p, Eigen::MatrixXd X, const
     // (the exact Hessian's, to the CG's tolerance) is that close, so the minimizer is.
     const bool at_minimum = !s.boundary && model <= GapThreshold(p, o, f);
     if (rho > 0.1 && model > 0) {
-      X = X_new;
-      QX = QX_new;
+      X = std::move(X_new);
+      QX = p.QProduct(X);
       f = f_new;
       g = p.Gradient(X, QX);
     }

@@ -337,14 +337,13 @@ CertificateTest SyncProblem::TestCertificate(const Eigen::MatrixXd& Lam, double 
 
 Eigen::MatrixXd SyncProblem::Round(const Eigen::MatrixXd& X) const {
   // XXᵀ's best rank-d factor: X·(the top d eigenvectors of XᵀX), since X = UΣWᵀ gives XW = UΣ.
+  MRLOC_CHECK(X.cols() >= d_, "a rank-" << X.cols() << " point");
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(X.transpose() * X);
-  const long r = X.cols();
   Eigen::MatrixXd Rt = X * eig.eigenvectors().rightCols(d_).rowwise().reverse();
   long proper = 0;
   for (long i = 0; i < n_; ++i) proper += Rt.middleRows(d_ * i, d_).determinant() > 0;
   if (2 * proper < n_) Rt.col(d_ - 1) *= -1;
   for (long i = 0; i < n_; ++i) Rt.middleRows(d_ * i, d_) = NearestRotation(Rt.middleRows(d_ * i, d_));
-  MRLOC_CHECK(r >= d_, "a rank-" << r << " point");
   return Rt;
 }
 
