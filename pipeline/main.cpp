@@ -348,6 +348,9 @@ Command AddCalibrateNoise(CLI::App& app) {
                                         "from a run with ground truth, by robust statistics (docs/mrclam.md).");
   c->add_option("RUN_DIR", s->run_dir, "run directory with run.yaml and a ground-truth file")->required();
   c->add_option("--out", s->out, "noise YAML to write (for mrloc import mrclam --noise)")->required();
+  c->add_option("--horizon", s->horizon,
+                "s: fit the odometry noise to errors over spans this long (default 0: one step)")
+      ->check(CLI::NonNegativeNumber);
   return {c, [s](const Cli& cli) {
     const CalibrateNoiseReport r = RunCalibrateNoise(*s, cli.io);
     std::cout << r.table;

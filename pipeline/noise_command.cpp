@@ -34,15 +34,16 @@ struct Residuals {
   std::vector<double> robot_range, robot_bearing, landmark_range, landmark_bearing;
 };
 
-void OdometryResiduals(const RunConfig& run, const TruthSamples& truth, Residuals* out) {
+void OdometryResiduals(const RunConfig& run, const TruthSamples& truth, double horizon, Residuals* out) {
   const double span = run.dt + 2 * run.Tolerance();
+  const int m = horizon > 0 ? std::max(1, static_cast<int>(std::lround(horizon / run.dt))) : 1;
   for (const RunRobotConfig& r : run.robots) {
     const auto it = truth.find(r.id);
     if (it == truth.end()) continue;
     const OdometryIntegrator odo(r.odometry_type, r.wheel, ReadOdometry(run.Path(r.odometry), r.odometry_type));
     const int steps = run.steps > 0 ? run.steps : static_cast<int>((odo.t_end() - run.t0) / run.dt);
-    for (int k = 1; k < steps; ++k) {
-      const double ta = run.t0 + (k - 1) * run.dt, tb = run.t0 + k * run.dt;
+    for (int k = m; k < steps; k += m) {
+      const double ta = run.t0 + (k - m) * run.dt, tb = run.t0 + k * run.dt;
       if (!odo.Covers(ta, tb)) continue;
       const auto Ta = TruthAt(it->second, ta, span), Tb = TruthAt(it->second, tb, span);
       if (!Ta || !Tb) continue;
@@ -124,7 +125,9 @@ CalibrateNoiseReport RunCalibrateNoise(const CalibrateNoiseRequest& req, const C
   const TruthSamples truth = ReadTruthSamples(run.Path(run.truth_file), &duplicates);
   const std::map<int, Vec3> map = run.landmarks.empty() ? std::map<int, Vec3>() : ReadLandmarkMap(run.Path(run.landmarks));
   Residuals res;
-  OdometryResiduals(run, truth, &res);
+  if (!(req.horizon >= 0) || !std::isfinite(req.horizon))
+    throw InputError("calibrate noise: the horizon must be a finite number of seconds >= 0");
+  OdometryResiduals(run, truth, req.horizon, &res);
   SightingResiduals(run, truth, run.relative, false, map, &res.robot_range, &res.robot_bearing);
   SightingResiduals(run, truth, run.landmark_relative, true, map, &res.landmark_range, &res.landmark_bearing);
   if (res.e_s.size() < 10) throw InputError(run.dir / "run.yaml", 0, "fewer than 10 odometry steps with truth at both ends");

@@ -150,15 +150,18 @@ std::optional<SolveSummary> DrpgoAgent::Solve() {
   const LocalGraph g{robot_, T_0i_, neighbour_prior_, local_edges_, landmarks_, cov_.P, neighbour_cov_, k_};
   if (!HasMeasurements(g)) return std::nullopt;
   const SE3 T_prior = T_0i_;
-  const Mat6 P_prior = cov_.P;
+  std::optional<Mat6> bound;
   const SolveSummary s = SolveLocalGraph(g, options_, &T_0i_, euclidean_ ? &*euclidean_ : nullptr, &rejected_,
-                                         retain_ ? &cov_.P : nullptr);
-  // drpgo-cov, weighted: where the bound on the solution is wider than the prior (the trace), the
-  // prior is kept, as ci-ekf keeps it when no ω helps; the CI bound would otherwise compound
-  // step after step where the rows constrain little (distances).
-  if (retain_ && options_.Weighted() && cov_.P.trace() > P_prior.trace()) {
+                                         retain_ ? &bound : nullptr);
+  if (!retain_) return s;
+  // drpgo-cov: where the bound on the solution is wider than the prior (the trace, weighted
+  // only), the prior is kept, as ci-ekf keeps it when no ω helps; the CI bound would otherwise
+  // compound step after step where the rows constrain little (distances). So it is where no
+  // bound holds (a collapsed bearing, local_graph.h BearingCollapsed).
+  if (!bound || (options_.Weighted() && bound->trace() > cov_.P.trace())) {
     T_0i_ = T_prior;
-    cov_.P = P_prior;
+  } else {
+    cov_.P = *bound;
   }
   return s;
 }

@@ -45,13 +45,33 @@ void RequireCovariances(const StepInput& in, const char* who, const char* why) {
     if (r.cov.size() == 0) fail("a landmark", r.source_line);
 }
 
+// drpgo-cov keeps its prior where a solve brings a bearing's robots closer than this fraction
+// of their prior distance (BearingCollapsed, local_graph.h).
+constexpr double kBearingCollapse = 0.1;
+
+bool BearingCollapsed(const MeasurementGraph& graph, const std::vector<int>& variable, std::span<const double> weights,
+                      std::span<const SE3> x_prior, std::span<const SE3> x, double ratio) {
+  MRLOC_CHECK(weights.size() == graph.edges().size() && x_prior.size() == x.size(), "sizes");
+  for (std::size_t e = 0; e < graph.edges().size(); ++e) {
+    const Edge& edge = graph.edges()[e];
+    if (weights[e] <= 0 || edge.kind != EdgeKind::kInterRobot || !std::holds_alternative<BearingMeasurement>(edge.z))
+      continue;
+    const auto u = static_cast<std::size_t>(variable[static_cast<std::size_t>(graph.IndexOf(edge.from))]);
+    const auto v = static_cast<std::size_t>(variable[static_cast<std::size_t>(graph.IndexOf(edge.to))]);
+    const double before = (x_prior[v].translation() - x_prior[u].translation()).norm();
+    const double after = (x[v].translation() - x[u].translation()).norm();
+    if (after < ratio * before) return true;
+  }
+  return false;
+}
+
 bool HasMeasurements(const LocalGraph& g) {
   return !g.neighbour_prior.empty() || !g.edges.empty() || !g.landmarks.empty();
 }
 
 SolveSummary SolveLocalGraph(const LocalGraph& g, const LocalGraphOptions& options, SE3* T_0i,
                              const EpgoSolverOptions* euclidean, std::vector<RejectedRow>* rejected,
-                             Mat6* retained_cov) {
+                             std::optional<Mat6>* retained_cov) {
   // Nodes: the grounded node, robot i, then the neighbours in id order (one step: k = 0 for all).
   MeasurementGraph graph;
   graph.AddNode(kGroundedNode);
@@ -127,6 +147,7 @@ SolveSummary SolveLocalGraph(const LocalGraph& g, const LocalGraphOptions& optio
   };
   SolveSummary s;
   std::vector<double> weights(graph.edges().size(), 1.0);
+  const std::vector<SE3> x_prior = retained_cov ? x : std::vector<SE3>{};
   if (options.robust.Active()) {
     const RobustResult r = MinimizeRobust(cost.cost, RobustMask(graph.edges(), options.robust), &x, options.robust, solve);
     s = r.summary;
@@ -142,7 +163,10 @@ SolveSummary SolveLocalGraph(const LocalGraph& g, const LocalGraphOptions& optio
     std::vector<int> group;
     for (std::size_t e = 0; e < graph.edges().size(); ++e)
       if (weights[e] > 0) group.push_back(graph.edges()[e].kind == EdgeKind::kPrior ? graph.edges()[e].to.robot : -1);
-    *retained_cov = CiMarginalCovariance(kept, x, cost.variable[graph.IndexOf({g.robot, 0})], group);
+    if (BearingCollapsed(graph, cost.variable, weights, x_prior, x, kBearingCollapse))
+      retained_cov->reset();
+    else
+      *retained_cov = CiMarginalCovariance(kept, x, cost.variable[graph.IndexOf({g.robot, 0})], group);
   }
   if (rejected) std::sort(rejected->begin(), rejected->end());
   s.robot = g.robot;

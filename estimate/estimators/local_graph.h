@@ -109,9 +109,20 @@ bool HasMeasurements(const LocalGraph& g);
 // With options.robust active, the rows the robust solve rejected are appended to *rejected
 // (sorted), with `euclidean` by EPGO's robust solve (epgo_levenberg_marquardt.h).
 // With `retained_cov` (drpgo-cov, not with `euclidean`): robot i's covariance at the solution, the
-// priors' errors taken as correlated in an unknown way (CiMarginalCovariance, linearization.h).
+// priors' errors taken as correlated in an unknown way (CiMarginalCovariance, linearization.h);
+// nullopt where a bearing collapsed (BearingCollapsed): no first-order bound holds there.
 SolveSummary SolveLocalGraph(const LocalGraph& g, const LocalGraphOptions& options, SE3* T_0i,
                              const EpgoSolverOptions* euclidean = nullptr,
-                             std::vector<RejectedRow>* rejected = nullptr, Mat6* retained_cov = nullptr);
+                             std::vector<RejectedRow>* rejected = nullptr,
+                             std::optional<Mat6>* retained_cov = nullptr);
+
+// Whether the solve x brought the two robots of a kept bearing edge closer than `ratio` times
+// their distance at the priors x_prior (both indexed by `variable`, BuildCost's node → variable).
+// A bearing's whitened Jacobian grows as 1/‖Δ‖ (noise.h's tangent-plane residual), and when the
+// measured direction is more than 90° from the priors' the MAP is Δ → 0: the nearest point of
+// the measured ray is its origin. The Hessian there claims unbounded information (drpgo-cov's
+// covariance fell from 3 m² to 1e-16 at ΔT = 30 s, docs/estimators.md "drpgo-cov").
+bool BearingCollapsed(const MeasurementGraph& graph, const std::vector<int>& variable, std::span<const double> weights,
+                      std::span<const SE3> x_prior, std::span<const SE3> x, double ratio);
 
 }  // namespace mrloc

@@ -40,19 +40,33 @@ Vec3 Direction(const Vec3& delta, double norm) {
   return norm > 0 ? Vec3(delta / norm) : Vec3::Zero();
 }
 
-// The angle bearing residual B(τ̂)ᵀu, u = y/‖y‖, y = R_uᵀ(t_v − t_u), with
-// du/dy = (I − uuᵀ)/‖y‖ applied to y's Jacobians. At y = 0, u = 0 and the Jacobians are zero.
+// The angle bearing residual (θ/s)·v, v = B(τ̂)ᵀu, s = ‖v‖ = sin θ, c = τ̂ᵀu = cos θ, u = y/‖y‖,
+// y = R_uᵀ(t_v − t_u): the tangent-plane vector of length θ = atan2(s, c), the angle from τ̂ to u.
+// To first order it is v (noise.h's bearing error); unlike v it does not vanish again at
+// u = −τ̂, where it is largest (π). dr/du = f Bᵀ + v (g vᵀBᵀ + f_c τ̂ᵀ), f = θ/s, g = (∂f/∂s)/s,
+// f_c = ∂f/∂c, then du/dy = (I − uuᵀ)/‖y‖; series below s = 1e-6. At y = 0, u = 0, r = 0 and
+// the Jacobians are zero.
 void AngleBearingResidual(const Vec3& tau_hat, const SE3& x_u, const SE3& x_v, bool jac, EdgeResidual* out) {
   out->dim = 2;
   const Vec3 y = RelativePosition(x_u, x_v, 0, jac, out);
   const double n = y.norm();
   const Eigen::Matrix<double, 3, 2> B = BearingBasis(tau_hat);
   const Vec3 u = Direction(y, n);
-  out->r.head<2>() = B.transpose() * u;
+  const Eigen::Vector2d v = B.transpose() * u;
+  const double s = v.norm(), c = tau_hat.dot(u), q = s * s + c * c;
+  const bool series = s < 1e-6 && c > 0;
+  const double theta = std::atan2(s, c);
+  const double f = n == 0 ? 0 : series ? 1 / c - s * s / (3 * c * c * c) : theta / s;
+  out->r.head<2>() = f * v;
   if (!jac) return;
-  const Eigen::Matrix<double, 2, 3> D =
-      n > 0 ? Eigen::Matrix<double, 2, 3>(B.transpose() * (Mat3::Identity() - u * u.transpose()) / n)
-            : Eigen::Matrix<double, 2, 3>::Zero();
+  Eigen::Matrix<double, 2, 3> D = Eigen::Matrix<double, 2, 3>::Zero();
+  if (n > 0) {
+    const double g = series ? -2 / (3 * c * c * c) : (c * s / q - theta) / (s * s * s);
+    const double f_c = series ? -1 / (c * c) : -1 / q;
+    const Eigen::Matrix<double, 2, 3> dr_du =
+        f * B.transpose() + v * (g * v.transpose() * B.transpose() + f_c * tau_hat.transpose());
+    D = dr_du * (Mat3::Identity() - u * u.transpose()) / n;
+  }
   const Mat66 Ju = out->J_u, Jv = out->J_v;
   out->J_u.setZero();
   out->J_v.setZero();

@@ -34,7 +34,7 @@ namespace mrloc {
 // How a bearing edge's residual is formed.
 enum class BearingResidual {
   kPaper,  // eq. (4): R_uᵀ(t_v − t_u) − τ̂‖t_v − t_u‖ (3 entries; grows with the distance)
-  kAngle,  // B(τ̂)ᵀu, u = R_uᵀ(t_v − t_u)/‖t_v − t_u‖ (2 entries; the tangent-plane angle, noise.h)
+  kAngle,  // θ·v/‖v‖, v = B(τ̂)ᵀu, u = R_uᵀ(t_v − t_u)/‖t_v − t_u‖, θ = ∠(τ̂, u) (2 entries; ≈ v, noise.h)
 };
 inline constexpr std::string_view kBearingResidualNames[] = {"paper", "angle"};
 inline std::span<const std::string_view> EnumNames(BearingResidual) { return kBearingResidualNames; }

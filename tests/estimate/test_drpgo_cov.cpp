@@ -10,6 +10,7 @@
 #include "datasets/sim/simulator.h"
 #include "estimate/estimators/drpgo.h"
 #include "estimate/estimators/drpgo_cov.h"
+#include "estimate/estimators/local_graph.h"
 #include "estimate/graph/linearization.h"
 
 namespace mrloc {
@@ -109,6 +110,35 @@ TEST(DrpgoCov, KeepsThePriorWhereTheBoundIsWider) {
   double largest = 0;
   for (const auto& [id, P] : r.covariances) largest = std::max(largest, P.norm());
   EXPECT_LT(largest, 1.0) << largest;
+}
+
+// Two robots 2 m apart at their priors, and robot 1's bearing to robot 2 measured at `angle` from
+// the priors' direction: robot 1's local graph, weighted.
+std::optional<Mat6> BoundOfBearingAt(double angle, SE3* T_01) {
+  const Mat6 P = Vec6(0.5, 0.5, 0.5, 0.01, 0.01, 0.01).asDiagonal();
+  const std::vector<InterRobotRow> rows{
+      {0, 1, 2, BearingMeasurement{Vec3(std::cos(angle), std::sin(angle), 0)}, 0, Covariance(1e-4 * Eigen::Matrix2d::Identity())}};
+  const LocalGraph g{1, SE3::Identity(), {{2, SE3(SO3::Identity(), Vec3(2, 0, 0))}}, rows, {}, P, {{2, P}}, 0};
+  DrpgoCovOptions o;
+  std::optional<Mat6> bound;
+  SolveLocalGraph(g, o, T_01, nullptr, nullptr, &bound);
+  return bound;
+}
+
+// A bearing measured more than 90° from the priors' direction: the MAP brings the two robots
+// together (the measured ray's nearest point is its origin), where the bearing's Jacobian, 1/‖Δ‖,
+// claims unbounded information. Without BearingCollapsed the bound here is below 1e-10 and the
+// ΔT = 30 s bearing study's average NEES 7·10¹⁴; with it no bound is given, and drpgo-cov keeps
+// its prior. At 20° the bound is given.
+TEST(DrpgoCov, GivesNoBoundWhereABearingCollapses) {
+  SE3 T_01;
+  EXPECT_FALSE(BoundOfBearingAt(150 * M_PI / 180, &T_01).has_value());
+  EXPECT_GT(T_01.translation().x(), 0.9);  // halfway to robot 2: the two met
+  const std::optional<Mat6> bound = BoundOfBearingAt(20 * M_PI / 180, &T_01);
+  ASSERT_TRUE(bound.has_value());
+  EXPECT_GT(Eigen::SelfAdjointEigenSolver<Mat6>(*bound).eigenvalues().minCoeff(), 0);
+  EXPECT_LT(bound->trace(), 10 * 1.53);  // the prior's scale (CI over two priors widens it)
+  EXPECT_LT(T_01.translation().x(), 0.2);  // a sideways move: the two stay apart
 }
 
 // The messages are weighted drpgo's: a pose and its covariance per neighbour, O(N_i).

@@ -110,6 +110,30 @@ TEST(Weighting, AngleBearingResidualDoesNotGrowWithDistance) {
   EXPECT_NEAR(residual(100, BearingResidual::kPaper), 100 * residual(1, BearingResidual::kPaper), 1e-9);
 }
 
+// Its length is the angle θ from τ̂ to the predicted direction: at small angles the tangent-plane
+// error B(τ̂)ᵀu of noise.h, and largest at the antipode, where B(τ̂)ᵀu is zero again (a second
+// minimum that once let drpgo-cov's solves settle on a flipped bearing). The Jacobians match
+// finite differences at 1e-7 rad (the series branch) and at 170°.
+TEST(Weighting, AngleBearingResidualIsTheAngle) {
+  const SE3 Tu = RandPose();
+  const Vec3 tau = RandVec().normalized();
+  const Vec3 n = tau.cross(RandVec()).normalized();
+  for (double theta : {1e-7, 0.1, 1.0, 2.0, 3.0, 3.1}) {
+    const Vec3 dir = Eigen::AngleAxisd(theta, n) * tau;
+    CostEdge e{0, 1, BearingMeasurement{tau}};
+    e.bearing = BearingResidual::kAngle;
+    const SE3 Tv(SO3(), Tu.translation() + Tu.rotation() * (2.5 * dir));
+    EdgeResidual r, p, m;
+    EvaluateEdge(e, Tu, Tv, true, &r);
+    EXPECT_NEAR(r.r.head(r.dim).norm(), theta, 1e-12) << theta;
+    for (int j = 0; j < 6; ++j) {
+      EvaluateEdge(e, Tu, Retract(Tv, 1e-6 * Vec6::Unit(j)), false, &p);
+      EvaluateEdge(e, Tu, Retract(Tv, -1e-6 * Vec6::Unit(j)), false, &m);
+      EXPECT_LT(((p.r - m.r) / 2e-6 - r.J_v.col(j)).head(r.dim).norm(), 1e-6) << theta << " column " << j;
+    }
+  }
+}
+
 TEST(Weighting, ComposeCovarianceIsJPJtByFiniteDifferences) {
   const SE3 Ta = RandPose(), Tab = RandPose();
   const Mat6 Pa = RandSpd(6), Pab = RandSpd(6);

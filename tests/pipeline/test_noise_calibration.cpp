@@ -18,8 +18,9 @@ using test::WriteText;
 
 // Two robots on arcs (turn rate switching between 0.1 and 0.3 rad/s every 10 s), truth at 50 Hz,
 // odometry t,v,omega at 20 Hz with white noise σ_v, σ_w per sample, and robot 1's range and
-// bearing to robot 2 at 5 Hz with noise σ_r, σ_b.
-void MakeRun(const std::filesystem::path& dir, double sv, double sw, double sr, double sb) {
+// bearing to robot 2 at 5 Hz with noise σ_r, σ_b. The odometry's speed is `scale` times the true
+// one (a wheel-radius bias).
+void MakeRun(const std::filesystem::path& dir, double sv, double sw, double sr, double sb, double scale = 1) {
   std::mt19937_64 rng(5);
   std::normal_distribution<double> n(0, 1);
   const double v = 0.5, T = 200;
@@ -48,7 +49,7 @@ void MakeRun(const std::filesystem::path& dir, double sv, double sw, double sr, 
   for (int r = 1; r <= 2; ++r) {
     std::string odo = "t,v,omega\n";
     for (int i = 0; i * 0.05 <= T; ++i)
-      odo += FormatDouble(i * 0.05) + "," + FormatDouble(v + sv * n(rng)) + "," + FormatDouble(w_at(i * 0.05) + sw * n(rng)) + "\n";
+      odo += FormatDouble(i * 0.05) + "," + FormatDouble(scale * v + sv * n(rng)) + "," + FormatDouble(w_at(i * 0.05) + sw * n(rng)) + "\n";
     WriteText(dir / ("odo" + std::to_string(r) + ".csv"), odo);
   }
   std::string rel = "t,observer,target,type,x,y,z,qw,qx,qy,qz,d\n";
@@ -88,6 +89,26 @@ TEST(CalibrateNoise, RecoversTheNoiseOfEveryStream) {
   const MrclamNoise back = LoadMrclamNoise(tmp / "noise.yaml");
   EXPECT_EQ(back.k_wheel, r.noise.k_wheel);
   EXPECT_EQ(back.robot_bearing_sigma, r.noise.robot_bearing_sigma);
+}
+
+// --horizon: with white noise the spans of 2 s give the per-step k_wheel again (the model's
+// variance grows with the distance); with a 3 % speed bias, whose error grows with the distance
+// squared, per-step calibration misses it and 10 s spans see it: e_s ≈ 0.03·5 m over ds = 5 m,
+// e_s²/ds = 4.5e-3 m²/m on every span, read as the median of χ²₁: k_wheel ≈ 4.5e-3/0.4549.
+TEST(CalibrateNoise, HorizonKeepsWhiteNoiseAndSeesABias) {
+  TempDir white, biased;
+  MakeRun(white.path(), 0.1, 0.05, 0.1, 0.01);
+  MakeRun(biased.path(), 0.001, 0.05, 0.1, 0.01, 1.03);
+  const CommandIo io{nullptr, false};
+  const double k1 = RunCalibrateNoise({white.path(), white / "a.yaml"}, io).noise.k_wheel;
+  const CalibrateNoiseReport r2 = RunCalibrateNoise({white.path(), white / "b.yaml", 2.0}, io);
+  EXPECT_NEAR(r2.noise.k_wheel / k1, 1.0, 0.25);
+  EXPECT_LT(10 * r2.odometry_steps, 11 * RunCalibrateNoise({white.path(), white / "c.yaml"}, io).odometry_steps / 10);
+  const double b1 = RunCalibrateNoise({biased.path(), biased / "a.yaml"}, io).noise.k_wheel;
+  const double b10 = RunCalibrateNoise({biased.path(), biased / "b.yaml", 10.0}, io).noise.k_wheel;
+  EXPECT_NEAR(b10 / (4.5e-3 / 0.4549), 1.0, 0.15);
+  EXPECT_GT(b10, 20 * b1);
+  EXPECT_THROW(RunCalibrateNoise({white.path(), white / "d.yaml", -1.0}, io), InputError);
 }
 
 }  // namespace
