@@ -31,6 +31,7 @@ double Heading(const SE3& T) { return T.rotation().Log().z(); }
 
 struct Residuals {
   std::vector<double> ds, dtheta, e_s, e_theta;  // odometry, per step
+  std::vector<double> turn_sq;                   // |e_xy|²/|dθ| of the spans turning in place
   std::vector<double> robot_range, robot_bearing, landmark_range, landmark_bearing;
 };
 
@@ -54,6 +55,10 @@ void OdometryResiduals(const RunConfig& run, const TruthSamples& truth, double h
       out->dtheta.push_back(std::abs(Heading(T)));
       out->e_s.push_back(std::hypot(inc.x, inc.y) - ds);
       out->e_theta.push_back(Wrap(inc.theta - Heading(T)));
+      // Turning in place: the odometry moved under 1 mm per step and turned over 0.05 rad.
+      const double turned = std::abs(inc.theta);
+      if (std::hypot(inc.x, inc.y) < 1e-3 * m && turned > 0.05)
+        out->turn_sq.push_back((Eigen::Vector2d(inc.x, inc.y) - T.translation().head<2>()).squaredNorm() / turned);
     }
   }
 }
@@ -138,6 +143,7 @@ CalibrateNoiseReport RunCalibrateNoise(const CalibrateNoiseRequest& req, const C
   MrclamNoise& n = rep.noise;
   n.k_wheel = Median(ratio) / 0.4549;
   std::tie(n.k_yaw, n.k_yaw_per_m) = FitYaw(res);
+  n.k_turn = Median(res.turn_sq) / 1.3863;  // the median of χ²₂, 2 ln 2
   n.robot_range_sigma = RobustSigma(res.robot_range);
   n.robot_bearing_sigma = RobustSigma(res.robot_bearing);
   n.landmark_range_sigma = RobustSigma(res.landmark_range);
@@ -152,6 +158,7 @@ CalibrateNoiseReport RunCalibrateNoise(const CalibrateNoiseRequest& req, const C
     << "| odometry along-track | " << rep.odometry_steps << " | k_wheel " << FormatDouble(n.k_wheel) << " m²/m |\n"
     << "| odometry heading | " << rep.odometry_steps << " | k_yaw " << FormatDouble(n.k_yaw) << " rad²/rad, k_yaw_per_m "
     << FormatDouble(n.k_yaw_per_m) << " rad²/m |\n"
+    << "| odometry turning in place | " << res.turn_sq.size() << " | k_turn " << FormatDouble(n.k_turn) << " m²/rad |\n"
     << "| robot range | " << rep.robot_ranges << " | σ " << FormatDouble(n.robot_range_sigma) << " m |\n"
     << "| robot bearing | " << rep.robot_bearings << " | σ " << FormatDouble(n.robot_bearing_sigma) << " rad |\n"
     << "| landmark range | " << rep.landmark_ranges << " | σ " << FormatDouble(n.landmark_range_sigma) << " m |\n"

@@ -6,7 +6,9 @@
 //   against the true increment; k_wheel =
 //   median(e_s²/|ds|)/0.4549 (the median of χ²₁), and (k_yaw, k_yaw_per_m) by least squares of
 //   e_θ² on (|dθ|, |ds|) over the steps below the 95th percentile of e_θ², each clamped at 0 and
-//   divided by 0.7588, the share of a Gaussian variance that such trimming keeps;
+//   divided by 0.7588, the share of a Gaussian variance that such trimming keeps; k_turn =
+//   median(|e_xy|²/|dθ|)/1.3863 (the median of χ²₂) over the spans where the odometry turns
+//   more than 0.05 rad and moves less than 1 mm per step, e_xy its position error;
 // - robot and landmark ranges and bearings: σ = 1.4826·median|e| (the MAD scale about zero,
 //   so that a bias counts as noise), of the range error and of the wrapped bearing error against
 //   the truth at the sighting's time.

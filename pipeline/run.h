@@ -36,6 +36,7 @@ struct RunRobotConfig {
     v("k_wheel", wheel.k_wheel);
     v("k_yaw", wheel.k_yaw);
     v("k_yaw_per_m", wheel.k_yaw_per_m);
+    v("k_turn", wheel.k_turn);
     v("max_gap", wheel.max_gap);
     v("gyro", gyro);
     v("gyro_sigma", gyro_sigma);

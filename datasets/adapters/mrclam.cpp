@@ -52,7 +52,8 @@ std::string RunYaml(const std::string& name, const std::string& prefix, double t
       << "\n    odometry_type: velocity   # the commanded (v, omega) of the iRobot Create\n";
     if (noise.OdometryGiven())
       y << "    k_wheel: " << FormatDouble(noise.k_wheel) << "   # calibrated (mrloc calibrate noise)\n    k_yaw: "
-        << FormatDouble(noise.k_yaw) << "\n    k_yaw_per_m: " << FormatDouble(noise.k_yaw_per_m) << "\n";
+        << FormatDouble(noise.k_yaw) << "\n    k_yaw_per_m: " << FormatDouble(noise.k_yaw_per_m)
+        << "\n    k_turn: " << FormatDouble(noise.k_turn) << "\n";
   }
   return y.str();
 }
@@ -60,7 +61,7 @@ std::string RunYaml(const std::string& name, const std::string& prefix, double t
 }  // namespace
 
 void MrclamNoise::Validate() const {
-  for (double v : {k_wheel, k_yaw, k_yaw_per_m, robot_range_sigma, robot_bearing_sigma, landmark_range_sigma,
+  for (double v : {k_wheel, k_yaw, k_yaw_per_m, k_turn, robot_range_sigma, robot_bearing_sigma, landmark_range_sigma,
                    landmark_bearing_sigma})
     if (!(v >= 0) || !std::isfinite(v)) throw UsageError("noise: every value must be finite and >= 0");
 }

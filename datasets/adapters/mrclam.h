@@ -19,6 +19,7 @@ struct MrclamNoise {
   double k_wheel = 0;                 // m²/m: var(ds) = k_wheel·|ds| (velocity streams)
   double k_yaw = 0;                   // rad²/rad: var(dθ) = k_yaw·|dθ| + k_yaw_per_m·|ds|
   double k_yaw_per_m = 0;             // rad²/m
+  double k_turn = 0;                  // m²/rad: var(x), var(y) per radian turned (run-format.md)
   double robot_range_sigma = 0;       // m, robot → robot ranges
   double robot_bearing_sigma = 0;     // rad, robot → robot bearings
   double landmark_range_sigma = 0;    // m, robot → landmark ranges
@@ -29,6 +30,7 @@ struct MrclamNoise {
     v("k_wheel", k_wheel);
     v("k_yaw", k_yaw);
     v("k_yaw_per_m", k_yaw_per_m);
+    v("k_turn", k_turn);
     v("robot_range_sigma", robot_range_sigma);
     v("robot_bearing_sigma", robot_bearing_sigma);
     v("landmark_range_sigma", landmark_range_sigma);

@@ -47,7 +47,7 @@ void WheelOdometryParams::Validate() const {
   if (!(wheel_radius > 0)) throw UsageError("odometry wheel_radius must be > 0");
   if (!(track_width > 0)) throw UsageError("odometry track_width must be > 0");
   if (!(ticks_per_rev > 0)) throw UsageError("odometry ticks_per_rev must be > 0");
-  if (!(k_wheel >= 0) || !(k_yaw >= 0) || !(k_yaw_per_m >= 0)) throw UsageError("odometry noise gains must be >= 0");
+  if (!(k_wheel >= 0) || !(k_yaw >= 0) || !(k_yaw_per_m >= 0) || !(k_turn >= 0)) throw UsageError("odometry noise gains must be >= 0");
   if (!(max_gap > 0)) throw UsageError("odometry max_gap must be > 0");
 }
 
@@ -200,6 +200,7 @@ PlanarIncrement OdometryIntegrator::Between(double ta, double tb) const {
       M << 0.5, 0.5, -1 / p_.track_width, 1 / p_.track_width;
       const Eigen::Matrix2d W = Eigen::Vector2d(p_.k_wheel * std::abs(dl), p_.k_wheel * std::abs(dr)).asDiagonal();
       ComposeArc(&inc, ds, dth, M * W * M.transpose());
+      inc.cov.topLeftCorner<2, 2>().diagonal().array() += p_.k_turn * std::abs(dth);
       l_prev = l;
       r_prev = r;
     } else {
@@ -209,6 +210,7 @@ PlanarIncrement OdometryIntegrator::Between(double ta, double tb) const {
       U(0, 0) = p_.k_wheel * std::abs(ds);
       U(1, 1) = p_.k_yaw * std::abs(dth) + p_.k_yaw_per_m * std::abs(ds);
       ComposeArc(&inc, ds, dth, U);
+      inc.cov.topLeftCorner<2, 2>().diagonal().array() += p_.k_turn * std::abs(dth);
     }
     t_prev = t_next;
   }

@@ -32,6 +32,9 @@ struct WheelOdometryParams {
   double k_wheel = 1e-4;         // m²/m
   double k_yaw = 1e-4;           // rad²/rad
   double k_yaw_per_m = 1e-4;     // rad²/m
+  // m²/rad: var(x) and var(y) per radian turned, each sub-step's turn adding k_turn·|dθ|·I₂ to
+  // the position (scrub, a tracked point off the axle: turning in place moves it); 0: none
+  double k_turn = 0;
   double max_gap = 1.0;          // s: a longer gap between samples is reported
   void Validate() const;         // throws UsageError
 };

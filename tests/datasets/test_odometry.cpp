@@ -30,6 +30,23 @@ TEST(Odometry, ConstantTwistIsAnExactArc) {
   EXPECT_EQ(l.y, 0.0);
 }
 
+// k_turn: turning in place by 1.5 rad (v = 0) leaves the position with variance k_turn·1.5 on
+// each axis and no other noise, in closed form; without turning it adds nothing.
+TEST(Odometry, TurningInPlaceAddsPositionNoisePerRadian) {
+  WheelOdometryParams p;
+  p.k_wheel = p.k_yaw = p.k_yaw_per_m = 0;
+  p.k_turn = 4e-4;
+  const PlanarIncrement spin = OdometryIntegrator(OdometryKind::kVelocity, p, Velocity(0, 0.5, 0, 4, 0.05)).Between(0, 3);
+  EXPECT_NEAR(spin.cov(0, 0), 4e-4 * 1.5, 1e-15);
+  EXPECT_NEAR(spin.cov(1, 1), 4e-4 * 1.5, 1e-15);
+  EXPECT_EQ(spin.cov(0, 1), 0);
+  EXPECT_EQ(spin.cov(2, 2), 0);
+  const PlanarIncrement line = OdometryIntegrator(OdometryKind::kVelocity, p, Velocity(1, 0, 0, 4, 0.05)).Between(0, 3);
+  EXPECT_EQ(line.cov.norm(), 0);
+  p.k_turn = -1;
+  EXPECT_THROW(p.Validate(), UsageError);
+}
+
 TEST(Odometry, TicksInterpolatedAndComposed) {
   WheelOdometryParams p;
   p.wheel_radius = 0.1;

@@ -111,5 +111,32 @@ TEST(CalibrateNoise, HorizonKeepsWhiteNoiseAndSeesABias) {
   EXPECT_THROW(RunCalibrateNoise({white.path(), white / "d.yaml", -1.0}, io), InputError);
 }
 
+// k_turn: a robot that turns in place at 0.5 rad/s for 200 s while its tracked point wanders
+// with variance 3e-4 m² per radian on each axis (truth at 50 Hz, exact odometry): the per-step
+// calibration recovers it.
+TEST(CalibrateNoise, RecoversTheNoiseOfTurningInPlace) {
+  TempDir tmp;
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> n(0, 1);
+  const double k_turn = 3e-4, w = 0.5, T = 200;
+  std::string truth = "t,robot,x,y,heading\n", odo = "t,v,omega\n";
+  double x = 0, y = 0;
+  const double sigma = std::sqrt(k_turn * w * 0.02);  // per 0.02 s truth sample
+  for (int i = 0; i * 0.02 <= T; ++i) {
+    truth += FormatDouble(i * 0.02) + ",1," + FormatDouble(x) + "," + FormatDouble(y) + "," +
+             FormatDouble(std::remainder(w * i * 0.02, 2 * M_PI)) + "\n";
+    x += sigma * n(rng);
+    y += sigma * n(rng);
+  }
+  for (int i = 0; i * 0.05 <= T; ++i) odo += FormatDouble(i * 0.05) + ",0," + FormatDouble(w) + "\n";
+  WriteText(tmp / "truth.csv", truth);
+  WriteText(tmp / "odo1.csv", odo);
+  WriteText(tmp / "run.yaml", "run:\n  dt: 0.2\n  t0: 0\nground_truth:\n  source: file\n  file: truth.csv\n"
+                              "robots:\n  - id: 1\n    odometry: odo1.csv\n    odometry_type: velocity\n");
+  const CalibrateNoiseReport r = RunCalibrateNoise({tmp.path(), tmp / "noise.yaml"}, CommandIo{nullptr, false});
+  EXPECT_NEAR(r.noise.k_turn / k_turn, 1.0, 0.15);
+  EXPECT_EQ(LoadMrclamNoise(tmp / "noise.yaml").k_turn, r.noise.k_turn);
+}
+
 }  // namespace
 }  // namespace mrloc
