@@ -3,6 +3,7 @@
 // and validated here, in one place.
 #include "pipeline/config.h"
 
+#include <algorithm>
 #include <set>
 
 #include "estimate/common/error.h"
@@ -102,6 +103,12 @@ void StudyOptions::Validate() const {
       fail("metrics must be bias, std, rms or rot_rms, not '" + m + "'");
     if (robot == 0 && (m == "bias" || m == "std")) fail("robot 0 (the whole team) has the metrics rms and rot_rms only");
   }
+  if (gap_from.empty() != gap_to.empty()) fail("gap_from and gap_to go together");
+  if (!gap_from.empty() && sweep.empty()) fail("gap_from needs a sweep");
+  auto listed = [&](const std::string& e) { return std::find(estimators.begin(), estimators.end(), e) != estimators.end(); };
+  if (!gap_from.empty() && !listed(gap_from)) fail("gap_from '" + gap_from + "' is not one of the estimators");
+  for (const auto& e : gap_to)
+    if (!listed(e) || e == gap_from) fail("gap_to '" + e + "' must be one of the estimators, other than gap_from");
 }
 
 StudyOptions LoadStudyOptions(const fs::path& config) { return ReadOptions<StudyOptions>(config, "study"); }

@@ -54,6 +54,10 @@ struct StudyOptions {
   int bootstrap = 200;                        // bootstrap replicates of the 95% intervals
   int plot_every = 1;                         // plot every this many steps (and the last)
   bool crlb = true;                           // compute and draw the filtering CRLB (batch.h)
+  // With a sweep: each other estimator's share of the gap between the final RMS of gap_from and
+  // the best of gap_to, (from − X)/(from − best), per sweep value and variant (sweep_table.h)
+  std::string gap_from;
+  std::vector<std::string> gap_to;
 
   void Validate() const;
   void VisitFields(FieldVisitor& v) {
@@ -70,6 +74,8 @@ struct StudyOptions {
     v("bootstrap", bootstrap);
     v("plot_every", plot_every);
     v("crlb", crlb);
+    v("gap_from", gap_from);
+    v("gap_to", gap_to);
   }
 };
 StudyOptions LoadStudyOptions(const std::filesystem::path& config);

@@ -135,8 +135,16 @@ std::string FinalView(const StudyOptions& study, const fs::path& out, const std:
                   {study.title + " - final step k = " + std::to_string(last_step), study.sweep, "RMS position error [m]",
                    900, 560});
   }
-  return "### The final step k = " + std::to_string(last_step) + " against " + study.sweep +
-         " (final.csv, final.png)\n\n" + FinalMarkdown(points, study.sweep);
+  std::string md = "### The final step k = " + std::to_string(last_step) + " against " + study.sweep +
+                   " (final.csv, final.png)\n\n" + FinalMarkdown(points, study.sweep);
+  if (!study.gap_from.empty()) {
+    std::string best;
+    for (const std::string& e : study.gap_to) best += (best.empty() ? "" : ", ") + e;
+    md += "\nShare of the gap each estimator closes between " + study.gap_from + " and the best of " + best +
+          " (final RMS): (" + study.gap_from + " − X) / (" + study.gap_from + " − best).\n\n" +
+          GapMarkdown(points, study.sweep, study.gap_from, study.gap_to);
+  }
+  return md;
 }
 
 }  // namespace

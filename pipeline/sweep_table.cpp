@@ -1,7 +1,12 @@
 #include "pipeline/sweep_table.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
+#include <optional>
+#include <tuple>
 
 #include "datasets/io/csv.h"
 
@@ -60,6 +65,62 @@ std::string FinalMarkdown(const std::vector<FinalPoint>& points, const std::stri
   for (const auto& c : curves) {
     const std::string b = BreakdownValue(c);
     md += "| " + Label(c.front()) + " | " + (b.empty() ? "none up to " + c.back().value : b) + " |\n";
+  }
+  return md;
+}
+
+std::string GapMarkdown(const std::vector<FinalPoint>& points, const std::string& sweep, const std::string& from,
+                        const std::vector<std::string>& to) {
+  std::vector<std::string> values;
+  std::map<std::tuple<std::string, std::string, std::string>, double> rms;  // (value, variant, estimator)
+  for (const FinalPoint& p : points) {
+    if (std::find(values.begin(), values.end(), p.value) == values.end()) values.push_back(p.value);
+    rms[{p.value, p.variant, p.estimator}] = p.rms;
+  }
+  auto gap = [&](const std::string& value, const std::string& variant) -> std::optional<std::pair<double, double>> {
+    const auto f = rms.find({value, variant, from});
+    double best = std::numeric_limits<double>::infinity();
+    for (const std::string& e : to)
+      if (auto it = rms.find({value, variant, e}); it != rms.end()) best = std::min(best, it->second);
+    if (f == rms.end() || !std::isfinite(best)) return std::nullopt;
+    return std::pair{f->second, best};
+  };
+  std::string md = "| curve |";
+  std::string rule = "|---|";
+  for (const std::string& v : values) md += " " + sweep + " = " + v + " |", rule += "---:|";
+  md += "\n" + rule + "\n";
+  char buf[64];
+  const auto curves = Curves(points);
+  std::vector<std::string> variants;
+  for (const auto& c : curves) {
+    const FinalPoint& head = c.front();
+    if (std::find(variants.begin(), variants.end(), head.variant) == variants.end()) variants.push_back(head.variant);
+    if (head.estimator == from || std::find(to.begin(), to.end(), head.estimator) != to.end()) continue;
+    md += "| " + Label(head) + " |";
+    for (const std::string& v : values) {
+      const auto g = gap(v, head.variant);
+      const auto x = rms.find({v, head.variant, head.estimator});
+      if (!g || x == rms.end() || !(g->first - g->second > 0)) {
+        md += " – |";
+        continue;
+      }
+      std::snprintf(buf, sizeof buf, " %.0f %% |", 100 * (g->first - x->second) / (g->first - g->second));
+      md += buf;
+    }
+    md += "\n";
+  }
+  for (const std::string& variant : variants) {
+    md += "| " + (variant == "as-is" ? std::string("") : variant + " ") + "gap [m] |";
+    for (const std::string& v : values) {
+      const auto g = gap(v, variant);
+      if (!g) {
+        md += " – |";
+        continue;
+      }
+      std::snprintf(buf, sizeof buf, " %.3g |", g->first - g->second);
+      md += buf;
+    }
+    md += "\n";
   }
   return md;
 }

@@ -26,6 +26,12 @@ std::string FinalMarkdown(const std::vector<FinalPoint>& points, const std::stri
 // The first value of `points` of one (variant, estimator), in sweep order, whose rms exceeds twice
 // the first one's; "" if none does.
 std::string BreakdownValue(const std::vector<FinalPoint>& curve);
+// Per sweep value and variant, each estimator's share of the gap it closes between `from` and the
+// best (lowest final RMS) of `to`: (rms_from − rms_X)/(rms_from − rms_best), as a percentage;
+// "–" where that gap is not positive. A Markdown table, one row per (variant, estimator) other
+// than `from` and `to`, one column per sweep value; then the gap itself, rms_from − rms_best.
+std::string GapMarkdown(const std::vector<FinalPoint>& points, const std::string& sweep, const std::string& from,
+                        const std::vector<std::string>& to);
 // One series per (variant, estimator) against the numeric sweep value, with its interval bounds
 // as two thin series ("... 95% lo/hi") after it; values that are not numbers are skipped.
 std::vector<PlotSeries> FinalSeries(const std::vector<FinalPoint>& points, bool with_intervals);

@@ -113,5 +113,36 @@ TEST(SweepTable, BreakdownIsTheFirstValueAboveTwiceTheFirstError) {
   EXPECT_EQ(series[0].x, (std::vector<double>{0, 0.5}));
 }
 
+// The share of the gap by hand: from = 2.0 m, the best of `to` 1.0 m (c2 beats c1), so X = 1.5 m
+// closes 50 % and X = 2.5 m −50 %; at the second value from is already the best (no gap: "–").
+TEST(SweepTable, GapShareIsTheFractionOfTheGapToTheBestReference) {
+  auto pt = [](std::string v, std::string e, double rms) { return FinalPoint{v, "pose", e, rms, rms, rms, "", "", "", ""}; };
+  const std::vector<FinalPoint> points{pt("1", "from", 2.0), pt("1", "c1", 1.2), pt("1", "c2", 1.0),
+                                       pt("1", "x", 1.5),    pt("1", "y", 2.5),  pt("2", "from", 1.0),
+                                       pt("2", "c1", 1.5),   pt("2", "c2", 1.1), pt("2", "x", 0.5)};
+  const std::string md = GapMarkdown(points, "dT", "from", {"c1", "c2"});
+  EXPECT_NE(md.find("| curve | dT = 1 | dT = 2 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| pose x | 50 % | – |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| pose y | -50 % | – |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| pose gap [m] | 1 | -0.1 |"), std::string::npos) << md;
+  EXPECT_EQ(md.find("| pose c1 |"), std::string::npos) << md;  // the references have no row
+}
+
+// gap_from and gap_to: together, with a sweep, and among the study's estimators.
+TEST(SweepTable, GapKeysAreValidated) {
+  test::TempDir tmp;
+  auto run = [&](const std::string& gap) {
+    test::WriteText(tmp / "s.yaml", "study:\n  title: t\n  trials: 1\n  sweep: robots\n  values: [2]\n"
+                                    "  estimators: [dr, drpgo, ekf]\n  crlb: false\n" + gap + "simulate:\n  steps: 5\n");
+    return test::RunMrloc("reproduce " + (tmp / "s.yaml").string() + " --out " + (tmp / "o").string());
+  };
+  EXPECT_NE(run("  gap_from: drpgo\n").err.find("gap_from and gap_to go together"), std::string::npos);
+  EXPECT_NE(run("  gap_from: drpgo\n  gap_to: [rpgo]\n").err.find("gap_to 'rpgo'"), std::string::npos);
+  const auto ok = run("  gap_from: drpgo\n  gap_to: [ekf]\n");
+  ASSERT_EQ(ok.exit_code, 0) << ok.err;
+  EXPECT_NE(test::ReadText(tmp / "o" / "summary.md").find("Share of the gap each estimator closes between drpgo"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace mrloc
