@@ -156,8 +156,8 @@ std::optional<SolveSummary> DrpgoAgent::Solve() {
   if (!retain_) return s;
   // drpgo-cov: where the bound on the solution is wider than the prior (the trace, weighted
   // only), the prior is kept, as ci-ekf keeps it when no ω helps; the CI bound would otherwise
-  // compound step after step where the rows constrain little (distances). So it is where no
-  // bound holds (a collapsed bearing, local_graph.h BearingCollapsed).
+  // compound step after step where the rows constrain little (distances). It is kept too where
+  // no bound holds (a collapsed bearing, local_graph.h BearingCollapsed).
   if (!bound || (options_.Weighted() && bound->trace() > cov_.P.trace())) {
     T_0i_ = T_prior;
   } else {
