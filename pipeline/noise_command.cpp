@@ -123,6 +123,8 @@ std::pair<double, double> FitYaw(const Residuals& r) {
 }  // namespace
 
 CalibrateNoiseReport RunCalibrateNoise(const CalibrateNoiseRequest& req, const CommandIo&) {
+  if (!(req.horizon >= 0) || !std::isfinite(req.horizon))
+    throw InputError("calibrate noise: the horizon must be a finite number of seconds >= 0");
   const RunConfig run = LoadRunConfig(req.run_dir);
   if (run.truth_source != TruthSource::kFile)
     throw InputError(run.dir / "run.yaml", 0, "calibrate noise needs ground truth from a file (ground_truth.source: file)");
@@ -130,8 +132,6 @@ CalibrateNoiseReport RunCalibrateNoise(const CalibrateNoiseRequest& req, const C
   const TruthSamples truth = ReadTruthSamples(run.Path(run.truth_file), &duplicates);
   const std::map<int, Vec3> map = run.landmarks.empty() ? std::map<int, Vec3>() : ReadLandmarkMap(run.Path(run.landmarks));
   Residuals res;
-  if (!(req.horizon >= 0) || !std::isfinite(req.horizon))
-    throw InputError("calibrate noise: the horizon must be a finite number of seconds >= 0");
   OdometryResiduals(run, truth, req.horizon, &res);
   SightingResiduals(run, truth, run.relative, false, map, &res.robot_range, &res.robot_bearing);
   SightingResiduals(run, truth, run.landmark_relative, true, map, &res.landmark_range, &res.landmark_bearing);

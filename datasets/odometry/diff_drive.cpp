@@ -190,28 +190,30 @@ PlanarIncrement OdometryIntegrator::Between(double ta, double tb) const {
   for (size_t i = i0; i <= i1; ++i) {
     const double t_next = std::min(tb, s_[i + 1].t);
     if (t_next <= t_prev) continue;
+    double ds = 0, dth = 0;
+    Eigen::Matrix2d U = Eigen::Matrix2d::Zero();  // of (ds, dθ)
     if (kind_ == OdometryKind::kTicks) {
       double l, r;
       ticks_at(t_next, &l, &r);
       const double dl = (l - l_prev) * m_per_tick, dr = (r - r_prev) * m_per_tick;
-      const double ds = 0.5 * (dl + dr), dth = (dr - dl) / p_.track_width;
+      ds = 0.5 * (dl + dr);
+      dth = (dr - dl) / p_.track_width;
       // (ds, dθ) = M (dl, dr)
       Eigen::Matrix2d M;
       M << 0.5, 0.5, -1 / p_.track_width, 1 / p_.track_width;
       const Eigen::Matrix2d W = Eigen::Vector2d(p_.k_wheel * std::abs(dl), p_.k_wheel * std::abs(dr)).asDiagonal();
-      ComposeArc(&inc, ds, dth, M * W * M.transpose());
-      inc.cov.topLeftCorner<2, 2>().diagonal().array() += p_.k_turn * std::abs(dth);
+      U = M * W * M.transpose();
       l_prev = l;
       r_prev = r;
     } else {
       const double dt = t_next - t_prev;
-      const double ds = s_[i].a * dt, dth = s_[i].b * dt;
-      Eigen::Matrix2d U = Eigen::Matrix2d::Zero();
+      ds = s_[i].a * dt;
+      dth = s_[i].b * dt;
       U(0, 0) = p_.k_wheel * std::abs(ds);
       U(1, 1) = p_.k_yaw * std::abs(dth) + p_.k_yaw_per_m * std::abs(ds);
-      ComposeArc(&inc, ds, dth, U);
-      inc.cov.topLeftCorner<2, 2>().diagonal().array() += p_.k_turn * std::abs(dth);
     }
+    ComposeArc(&inc, ds, dth, U);
+    inc.cov.topLeftCorner<2, 2>().diagonal().array() += p_.k_turn * std::abs(dth);
     t_prev = t_next;
   }
   if (kind_ == OdometryKind::kTicks && tb > ta) {
