@@ -1,7 +1,8 @@
 # Distributed estimators that carry covariance (issue: distributed estimators that stay
 # consistent): 5 robots, every inter-robot type, measurement periods ΔT = 0.1 s, 1 s and 30 s.
-# dr, drpgo and drpgo-cov, ci-ekf and sci-ekf, naive fusion (ci-ekf@naive, the overconfident
-# reference), the centralized ekf and weighted rpgo. batch reports the RMS, the average NEES
+# dr, drpgo and drpgo-cov, ci-ekf and sci-ekf, cc-ekf (pairwise cross-covariance factors, Luft
+# 2018), naive fusion (ci-ekf@naive, the overconfident reference), the centralized ekf and
+# weighted rpgo. batch reports the RMS, the average NEES
 # (nees.csv, nees.png) and the numbers each robot sends (counts.csv); docs/estimators.md, "ci-ekf".
 study:
   title: "Distributed consistency: 5 robots, every type, dT = 0.1, 1 and 30 s"  # plot and table title
@@ -9,7 +10,7 @@ study:
   sweep: measurement_every        # ΔT = measurement_every · dt between inter-robot measurements
   values: [1, 10, 300]            # ΔT = 0.1 s, 1 s and 30 s (issue)
   seed: 21                        # master seed; trial t uses TrialSeed(seed, t) (mrloc)
-  estimators: [dr, drpgo, drpgo-cov, ci-ekf, sci-ekf, ci-ekf@naive, ekf, rpgo@w]  # (issue)
+  estimators: [dr, drpgo, drpgo-cov, ci-ekf, sci-ekf, cc-ekf, ci-ekf@naive, ekf, rpgo@w]  # (issue; cc-ekf mrloc's)
   variants: [pose, orientation, position, bearing, distance]  # every inter-robot type (issue)
   robot: 0                        # the whole team: RMS over the 5 robots (mrloc)
   table_steps: [0, 150, 300, 450, 600]  # steps tabulated in summary.md (mrloc)

@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "estimate/common/error.h"
+#include "estimate/estimators/cc_ekf.h"
 #include "estimate/estimators/ci_ekf.h"
 #include "estimate/estimators/depgo.h"
 #include "estimate/estimators/dmap.h"
@@ -37,6 +38,7 @@ const std::vector<EstimatorEntry>& Estimators() {
       Entry<Ekf>(),
       Entry<CiEkf>(),
       Entry<SciEkf>(),
+      Entry<CcEkf>(),
   };
   return entries;
 }

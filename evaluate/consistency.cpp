@@ -1,5 +1,6 @@
 #include "evaluate/consistency.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -122,11 +123,13 @@ void WriteNeesPlot(const std::filesystem::path& path,
     if (!s.x.empty()) series.push_back(std::move(s));
   }
   if (series.empty()) return;
+  const double band_top = hi.y.empty() ? 0 : *std::max_element(hi.y.begin(), hi.y.end());
   series.push_back(std::move(lo));
   series.push_back(std::move(hi));
   PlotOptions o;
   o.title = "Robot " + std::to_string(robot) + ": average pose NEES over the trials, with the 95% chi-square band";
   o.y_label = "NEES";
+  o.y_cap = kNeesPlotCap * band_top;  // an overconfident curve leaves the top instead of flattening the band
   WriteLinePlot(path, series, o);
 }
 

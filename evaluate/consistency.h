@@ -57,8 +57,11 @@ std::string NeesCsv(const std::vector<NeesStatistics::Row>& rows, const std::str
                     const std::string& prefix = "");
 
 // nees.png: robot `robot`'s average pose NEES against k, one line per named group (its
-// NeesStatistics::Rows()), with the first group's 95 % χ² band drawn as two lines. Groups without
-// rows of that robot are left out; nothing is written when none has any.
+// NeesStatistics::Rows()), with the first group's 95 % χ² band drawn as two lines. The y axis
+// ends at most at kNeesPlotCap times the band's top: an overconfident group leaves the plot there
+// rather than squeezing the band to the axis. Groups without rows of that robot are left out;
+// nothing is written when none has any.
+inline constexpr double kNeesPlotCap = 4;
 void WriteNeesPlot(const std::filesystem::path& path,
                    const std::vector<std::pair<std::string, std::vector<NeesStatistics::Row>>>& groups, int robot);
 

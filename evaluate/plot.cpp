@@ -144,6 +144,7 @@ PlotArea LayoutPlot(const std::vector<PlotSeries>& series, const PlotOptions& o)
   a.width = std::max(10, o.width - kLeft - kRight - LegendWidth(series, o.width));
   a.height = std::max(10, o.height - kTop - kBottom);
   if (!o.equal_axes) {
+    if (o.y_cap > 0) ymax = std::min(ymax, o.y_cap);
     const std::vector<double> xt = NiceTicks(xmin, xmax), yt = NiceTicks(ymin, ymax);
     a.xmin = xt.front(), a.xmax = xt.back(), a.ymin = yt.front(), a.ymax = yt.back();
     return a;

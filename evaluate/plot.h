@@ -30,6 +30,7 @@ struct PlotOptions {
   int width = 900;   // pixels
   int height = 560;  // pixels
   bool equal_axes = false;  // one metre is as long on x as on y (paths); else y starts at 0
+  double y_cap = 0;  // > 0 (not with equal_axes): the y axis ends at most here; lines above leave the plot
 };
 
 // Where the axes are drawn in the PNG, in pixels: for tests and for callers that annotate.

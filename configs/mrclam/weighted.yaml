@@ -26,5 +26,7 @@ ci-ekf:
   landmark_gate: 0.5        # rad, against the robot's own prediction
 sci-ekf:
   landmark_gate: 0.5        # rad, as for ci-ekf
+cc-ekf:
+  landmark_gate: 0.5        # rad, as for ci-ekf
 drpgo-cov:
   landmark_gate: 0.5        # rad, as for drpgo (weighting: covariance is drpgo-cov's default)

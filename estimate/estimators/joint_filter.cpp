@@ -174,6 +174,25 @@ Mat6 JointPoseFilter::XiCovarianceOf(int robot, const Eigen::MatrixXd& M) const 
   return A_inv * M.block<6, 6>(Block(robot), Block(robot)) * A_inv.transpose();
 }
 
+Eigen::MatrixXd JointPoseFilter::XiCovariance() const {
+  Eigen::MatrixXd S(P_.rows(), P_.cols());
+  for (const auto& [a, ia] : index_)
+    for (const auto& [b, ib] : index_)
+      S.block<6, 6>(6 * ia, 6 * ib) = RotationBlockDiag(Pose(a).rotation().matrix().transpose()) *
+                                      P_.block<6, 6>(6 * ia, 6 * ib) *
+                                      RotationBlockDiag(Pose(b).rotation().matrix());
+  return S;
+}
+
+void JointPoseFilter::SetXiCovariance(const Eigen::MatrixXd& S) {
+  MRLOC_CHECK(S.rows() == P_.rows() && S.cols() == P_.cols(), "a joint covariance of the wrong size");
+  for (const auto& [a, ia] : index_)
+    for (const auto& [b, ib] : index_)
+      P_.block<6, 6>(6 * ia, 6 * ib) = RotationBlockDiag(Pose(a).rotation().matrix()) *
+                                       S.block<6, 6>(6 * ia, 6 * ib) *
+                                       RotationBlockDiag(Pose(b).rotation().matrix().transpose());
+}
+
 bool JointPoseFilter::InnovationPasses(const FilterRow& row, double p) const {
   if (p <= 0) return true;
   Eigen::MatrixXd H;

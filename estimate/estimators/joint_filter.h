@@ -84,6 +84,10 @@ class JointPoseFilter {
   void Report(StepOutput* out) const;
   // The joint error-state covariance, blocks in robot id order.
   const Eigen::MatrixXd& P() const { return P_; }
+  // The joint covariance of every robot's ξ (in T̂_i·Exp(ξ_i)), blocks in robot id order, cross
+  // blocks included: the getter reads it at the current estimate, the setter replaces P with it.
+  Eigen::MatrixXd XiCovariance() const;
+  void SetXiCovariance(const Eigen::MatrixXd& S);
   // The rows of step in.k's inter-robot measurements (CHECKs that both robots are known).
   std::vector<FilterRow> InterRobotRows(const StepInput& in) const;
   // The rows of step in.k's landmark sightings, gated against the current estimate by `gate`

@@ -9,6 +9,7 @@
 #include <random>
 #include <set>
 
+#include "common/pair_messages.h"
 #include "common/random_poses.h"
 #include "datasets/sim/simulator.h"
 #include "estimate/estimators/ci_ekf.h"
@@ -123,38 +124,14 @@ TEST(CiEkf, MessagesGoOnlyBetweenMeasuringPairsWithTheStatedNumbers) {
   const MeasurementSet s = Simulate(so, 3);
   CiEkf f;
   const RunResult r = RunEstimator(f, s);
-  const auto steps = s.RowsByStep();
-  long rows_seen = 0;
-  for (int k = 0; k < static_cast<int>(steps.size()); ++k) {
-    std::set<std::pair<int, int>> pairs;
-    long row_numbers = 0;
-    for (const InterRobotRow& row : steps[k].inter_robot) {
-      pairs.insert({std::min(row.observer, row.target), std::max(row.observer, row.target)});
-      row_numbers += NumbersIn(row.z) + TriangleCells(static_cast<int>(row.cov.rows()));
-      ++rows_seen;
-    }
-    long messages = 0, numbers = 0;
-    for (const auto& [robot, c] : r.steps[static_cast<std::size_t>(k)].sent) {
-      messages += c.messages;
-      numbers += c.numbers;
-    }
-    EXPECT_EQ(messages, 2 * static_cast<long>(pairs.size())) << "step " << k;
-    EXPECT_EQ(numbers, 27 * messages + row_numbers) << "step " << k;
-  }
-  EXPECT_GT(rows_seen, 10);
+  EXPECT_GT(test::ExpectTwoMessagesPerPair(s, r, 27, [](const InterRobotRow&) { return true; }), 10);
 }
 
 TEST(CiEkf, OptionsAndCovariancesAreChecked) {
   CiEkfOptions o;
   o.omega_tolerance = 0.6;
   EXPECT_THROW(o.Validate(), UsageError);
-  SimOptions so;
-  so.robots = 2;
-  so.steps = 3;
-  so.range = 100;
-  so.drop_fraction = 0;
-  MeasurementSet s = Simulate(so, 1);
-  for (InterRobotRow& r : s.inter_robot) r.cov = Covariance();
+  const MeasurementSet s = test::SetWithoutCovariances();
   CiEkf f;
   EXPECT_THROW(RunEstimator(f, s), InputError);
 }

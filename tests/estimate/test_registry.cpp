@@ -28,7 +28,7 @@ TEST(Registry, EveryEntryBuildsItsEstimator) {
     GetEstimator("nope");
     FAIL();
   } catch (const UsageError& err) {
-    EXPECT_EQ(std::string(err.what()), "unknown estimator 'nope' (known: dr, drpgo, drpgo-cov, depgo, rpgo, epgo, iekf, mrpt, dmap, dmap-approx, ekf, ci-ekf, sci-ekf)");
+    EXPECT_EQ(std::string(err.what()), "unknown estimator 'nope' (known: dr, drpgo, drpgo-cov, depgo, rpgo, epgo, iekf, mrpt, dmap, dmap-approx, ekf, ci-ekf, sci-ekf, cc-ekf)");
   }
 }
 

@@ -105,6 +105,20 @@ TEST(Plot, EqualAxesGiveAMetreTheSameLengthOnBoth) {
   EXPECT_EQ(LayoutPlot({s}, o).ymin, 0);  // error plots start at 0
 }
 
+// A cap ends the y axis below a line that would otherwise set it; a cap above the data changes
+// nothing.
+TEST(Plot, YCapEndsTheAxisBelowAnOutlyingLine) {
+  PlotSeries band{"band", {0, 10}, {7, 7}}, wild{"overconfident", {0, 10}, {0, 5000}};
+  PlotOptions o{"t", "k", "NEES", 900, 560};
+  EXPECT_GE(LayoutPlot({band, wild}, o).ymax, 5000);
+  o.y_cap = 28;
+  const PlotArea a = LayoutPlot({band, wild}, o);
+  EXPECT_GE(a.ymax, 28);
+  EXPECT_LT(a.ymax, 50);
+  o.y_cap = 1e6;
+  EXPECT_EQ(LayoutPlot({band, wild}, o).ymax, LayoutPlot({band, wild}, PlotOptions{"t", "k", "NEES", 900, 560}).ymax);
+}
+
 // The vector figures: the gnuplot script carries the data, the band, the dash and the axes'
 // ratio; gnuplot turns it into an SVG and a PDF whose bytes do not depend on when they were drawn.
 TEST(Plot, VectorFiguresComeFromTheGnuplotScript) {

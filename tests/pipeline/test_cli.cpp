@@ -35,7 +35,7 @@ TEST(Cli, BadUsageExitsWith2) {
   EXPECT_EQ(RunMrloc("estimate " + Q(test::TestData("tiny"))).exit_code, 2);  // no --estimator
   const auto r = RunMrloc("estimate " + Q(test::TestData("tiny")) + " --estimator magic --out /tmp/x.csv");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.err, "mrloc: error: unknown estimator 'magic' (known: dr, drpgo, drpgo-cov, depgo, rpgo, epgo, iekf, mrpt, dmap, dmap-approx, ekf, ci-ekf, sci-ekf)\n");
+  EXPECT_EQ(r.err, "mrloc: error: unknown estimator 'magic' (known: dr, drpgo, drpgo-cov, depgo, rpgo, epgo, iekf, mrpt, dmap, dmap-approx, ekf, ci-ekf, sci-ekf, cc-ekf)\n");
   const auto p = RunMrloc("project " + Q(test::TestData("tiny")) + " --to pose --out /tmp/x");
   EXPECT_EQ(p.exit_code, 2);
   EXPECT_NE(p.err.find("--to must be one of orientation, position, bearing, distance"), std::string::npos);

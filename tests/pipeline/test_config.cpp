@@ -105,7 +105,7 @@ TEST(Config, EstimatorSectionsSetOptionsAndReportThem) {
 }
 
 TEST(Config, EstimatorRegistry) {
-  ASSERT_EQ(Estimators().size(), 13u);
+  ASSERT_EQ(Estimators().size(), 14u);
   EXPECT_EQ(Estimators()[0].name, "dr");
   EXPECT_FALSE(GetEstimator("dr").traits.uses_inter_robot);
   EXPECT_TRUE(GetEstimator("drpgo").traits.distributed);
