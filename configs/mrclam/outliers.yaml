@@ -2,7 +2,8 @@
 # covariance-weighted with the calibrated noise (configs/mrclam/weighted.yaml's setting):
 #   mrloc import mrclam MRCLAM_Dataset7 --out m7n --window 60 --noise noise7.yaml
 #   mrloc batch m7n/windows/w_* --out m7n/outliers --config configs/mrclam/outliers.yaml \
-#     --estimators dr,dr@gate,drpgo,drpgo@gate,drpgo@gnc,drpgo@gate-gnc,rpgo,rpgo@gate --variants ...
+#     --estimators dr,dr@gate,drpgo,drpgo@gate,drpgo@gnc,drpgo@gate-gnc,rpgo,rpgo@gate,cc-ekf@gate,ekf@gate \
+#     --variants ...
 # The plain dr and drpgo keep the landmark gate by angle; the labelled ones replace it by the
 # χ² gate on every row, robot and landmark alike.
 dr:
@@ -32,3 +33,9 @@ drpgo@gate-gnc:
 rpgo@gate:
   landmark_gate: 0          # off: the χ² gate covers every row
   chi2_gate: 0.999          # χ² gate at the warm start, marginals of the weighted G(k−1) (warm_start_gate.h)
+cc-ekf@gate:
+  landmark_gate: 0.5        # rad: its own landmark updates keep the angle gate
+  chi2_gate: 0.999          # χ² innovation gate on every robot row, at the pair's joint prior (cc_ekf.h)
+ekf@gate:
+  landmark_gate: 0          # off: the χ² gate covers every row
+  chi2_gate: 0.999          # χ² innovation gate at the prediction (joint_filter.h)

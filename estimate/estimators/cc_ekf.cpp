@@ -1,5 +1,7 @@
 #include "estimate/estimators/cc_ekf.h"
 
+#include <algorithm>
+
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
 
@@ -7,6 +9,7 @@
 #include "estimate/common/error.h"
 #include "estimate/estimators/ci_ekf.h"
 #include "estimate/estimators/local_graph.h"
+#include "estimate/graph/gate.h"
 #include "estimate/graph/noise.h"
 
 namespace mrloc {
@@ -16,6 +19,7 @@ void CcEkfOptions::Validate() const {
   c.landmark_gate = landmark_gate;
   c.known_prior_sigma = known_prior_sigma;
   c.Validate("cc-ekf");
+  ValidateChi2Gate(chi2_gate, "cc-ekf");
 }
 
 long NumbersIn(const CcEkfMessage& m) {
@@ -55,7 +59,7 @@ void CcEkf::CarryFactors(Agent* a, const Mat6& P_before, int except) {
 }
 
 void CcEkf::ExchangeAndUpdate(int a, int b, const std::vector<InterRobotRow>& ab, const std::vector<InterRobotRow>& ba,
-                              int k) {
+                              int k, std::vector<RejectedRow>* rejected) {
   // a → b: the request.
   const Agent& A = agent_.at(a);
   channel_.Send(CcEkfMessage{a, b, k, A.T, A.P, A.sigma.at(b), ab});
@@ -71,10 +75,15 @@ void CcEkf::ExchangeAndUpdate(int a, int b, const std::vector<InterRobotRow>& ab
   S.block<6, 6>(ia, ib) = AdmissibleCrossCovariance(req.P, B.P, req.sigma * B.sigma.at(a).transpose());
   S.block<6, 6>(ib, ia) = S.block<6, 6>(ia, ib).transpose();
   f.SetXiCovariance(S);
-  std::vector<FilterRow> rows;
-  for (const InterRobotRow& r : req.measurements)
-    rows.push_back(MakeFilterRow(a, b, r.z, false, 0, Vec3::Zero(), r.cov));
-  for (const InterRobotRow& r : ba) rows.push_back(MakeFilterRow(b, a, r.z, false, 0, Vec3::Zero(), r.cov));
+  std::vector<FilterRow> rows;  // each gated on its own innovation at the joint prior, as the ekf's
+  auto add = [&](const InterRobotRow& r) {
+    FilterRow row = MakeFilterRow(r.observer, r.target, r.z, false, 0, Vec3::Zero(), r.cov);
+    row.id = RejectedRowOf(r);
+    if (f.InnovationPasses(row, options_.chi2_gate)) rows.push_back(std::move(row));
+    else rejected->push_back(row.id);
+  };
+  for (const InterRobotRow& r : req.measurements) add(r);
+  for (const InterRobotRow& r : ba) add(r);
   f.Update(rows);
   const Eigen::MatrixXd post = f.XiCovariance();
   const Mat6 P_b = B.P;
@@ -125,7 +134,9 @@ StepOutput CcEkf::Step(const StepInput& in) {
     auto& p = pairs[{std::min(r.observer, r.target), std::max(r.observer, r.target)}];
     (r.observer < r.target ? p.first : p.second).push_back(r);
   }
-  for (const auto& [pair, rows] : pairs) ExchangeAndUpdate(pair.first, pair.second, rows.first, rows.second, in.k);
+  for (const auto& [pair, rows] : pairs)
+    ExchangeAndUpdate(pair.first, pair.second, rows.first, rows.second, in.k, &out.rejected);
+  std::sort(out.rejected.begin(), out.rejected.end());
   MRLOC_CHECK(channel_.Empty(), "undelivered messages");
   for (const auto& [robot, a] : agent_) {
     out.T_0i[robot] = a.T;

@@ -12,8 +12,9 @@
 //    is Σ_ij's exact update (I − KH)Σ_ij for the optimal gain;
 // 3. each pair (a, b), a < b, with rows between them at k, in order: a sends b its pose, P_a,
 //    σ_ab and its rows about b; b forms the joint prior [P_a, σ_ab σ_baᵀ; ·, P_b], makes the joint
-//    EKF update of joint_filter.h with every row of the pair, and replies with a's pose, P_a⁺ and
-//    Σ_ab⁺. Then σ_ab ← Σ_ab⁺ and σ_ba ← I: the pair's joint covariance is exact;
+//    EKF update of joint_filter.h with every row of the pair (those that pass the χ² gate, when
+//    chi2_gate is set), and replies with a's pose, P_a⁺ and Σ_ab⁺. Then σ_ab ← Σ_ab⁺ and
+//    σ_ba ← I: the pair's joint covariance is exact;
 // 4. a robot l outside the pair is not told. Its cross-covariance with a and b is approximated by
 //    σ_al ← P_a⁺ P_a⁻¹ σ_al and σ_bl ← P_b⁺ P_b⁻¹ σ_bl (Luft et al.'s approximation): exact if l were
 //    uncorrelated with the other robot of the pair, not a bound otherwise. The consistency is
@@ -41,12 +42,16 @@ struct CcEkfOptions {
   double landmark_gate = 0;
   // m and rad per axis: the initial covariance of a robot whose initial pose has none (known)
   double known_prior_sigma = CostOptions{}.known_prior_sigma;
+  // χ² innovation gate quantile p in (0, 1); 0: off. Robot b leaves out of the pair's update each
+  // row whose innovation at the joint prior has rᵀ(HPHᵀ + I)⁻¹r > χ²_d(p), as the ekf's gate
+  double chi2_gate = 0;
 
   // Throws UsageError naming the first bad field.
   void Validate() const;
   void VisitFields(FieldVisitor& v) {
     v("landmark_gate", landmark_gate);
     v("known_prior_sigma", known_prior_sigma);
+    v("chi2_gate", chi2_gate);
   }
 };
 
@@ -92,9 +97,10 @@ class CcEkf final : public RegisteredEstimator<CcEkf> {
   };
   // σ_il ← P⁺ P⁻¹ σ_il for every l but `except` (0: none), after an update from P to P⁺.
   static void CarryFactors(Agent* a, const Mat6& P_before, int except);
-  // Step 3 for the pair (a, b) with a's rows about b, `ab`, and b's about a, `ba`.
+  // Step 3 for the pair (a, b) with a's rows about b, `ab`, and b's about a, `ba`; the rows the
+  // χ² gate leaves out are appended to *rejected.
   void ExchangeAndUpdate(int a, int b, const std::vector<InterRobotRow>& ab, const std::vector<InterRobotRow>& ba,
-                         int k);
+                         int k, std::vector<RejectedRow>* rejected);
 
   CcEkfOptions options_;
   std::map<int, Agent> agent_;  // robot → its private state

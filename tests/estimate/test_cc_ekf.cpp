@@ -10,6 +10,7 @@
 #include <limits>
 #include <set>
 
+#include "common/outlier_sets.h"
 #include "common/pair_messages.h"
 #include "common/random_poses.h"
 #include "datasets/sim/simulator.h"
@@ -82,6 +83,31 @@ TEST(CcEkf, WithTwoRobotsItIsTheCentralizedEkf) {
   }
 }
 
+// With the χ² gate on, 2 robots and 20 % planted outliers: the same rows rejected as the ekf's
+// gate, which catches the planted rows, and the same estimates.
+TEST(CcEkf, WithTwoRobotsItsGateIsTheEkfs) {
+  for (MeasurementType type : {MeasurementType::kPose, MeasurementType::kPosition}) {
+    SimOptions so = test::Contaminated(0.2, type);
+    so.robots = 2;
+    so.steps = 40;
+    so.range = 100;
+    const MeasurementSet s = Simulate(so, 7);
+    ASSERT_GT(s.outliers->size(), 3u);
+    CcEkfOptions co;
+    co.chi2_gate = 0.999;
+    EkfOptions eo;
+    eo.chi2_gate = 0.999;
+    CcEkf cc(co);
+    Ekf ekf(eo);
+    const RunResult a = RunEstimator(cc, s), b = RunEstimator(ekf, s);
+    const std::set<long> rejected = test::RejectedLines(a);
+    EXPECT_EQ(rejected, test::RejectedLines(b)) << NameOf(type);
+    for (long line : test::OutlierLines(s)) EXPECT_TRUE(rejected.count(line)) << NameOf(type) << " line " << line;
+    for (const auto& [id, T] : b.estimates)
+      EXPECT_LT((a.estimates.at(id).Inverse() * T).Log().norm(), 1e-9) << NameOf(type) << " k " << id.k;
+  }
+}
+
 // Five robots measuring positions, 40 trials, the average NEES of each robot's final pose against
 // the two-sided 95 % χ² band for 6·trials degrees of freedom. The centralized ekf lies inside it for
 // every robot. cc-ekf's third-robot approximation is not a bound: it lies above the band for some
@@ -146,6 +172,9 @@ TEST(CcEkf, MessagesGoOnlyBetweenMeasuringPairsWithTheStatedNumbers) {
 TEST(CcEkf, OptionsAndCovariancesAreChecked) {
   CcEkfOptions o;
   o.known_prior_sigma = 0;
+  EXPECT_THROW(o.Validate(), UsageError);
+  o = {};
+  o.chi2_gate = 1;
   EXPECT_THROW(o.Validate(), UsageError);
   const MeasurementSet s = test::SetWithoutCovariances();
   CcEkf f;
