@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <Eigen/SVD>
+#include <Eigen/Eigenvalues>
 #include <random>
 #include <set>
 
@@ -85,6 +87,49 @@ TEST(CiEkf, CovarianceIntersectionStaysConsistentWhereNaiveFusionDoesNot) {
   const double hi = 6 + 3 * std::sqrt(12.0 / draws);  // mean of χ²_6 over the draws, +3σ
   EXPECT_LT(nees_ci, hi) << nees_ci;
   EXPECT_GT(nees_naive, 1.5 * hi) << nees_naive;  // 9.83 here, CI 5.16
+}
+
+// Two robots whose errors have some cross-covariance C that nobody records: for every admissible
+// C (canonical correlations up to 0.95, and C = 0), the CI posterior at the chosen ω and at fixed
+// ω dominates the exact posterior from the joint prior [P_1 C; Cᵀ P_2] in the Loewner order;
+// naive fusion does not. The row is noise-free at the estimates, so every update injects nothing
+// and all share one linearization.
+TEST(CiEkf, FusedCovarianceDominatesTheExactOneForEveryCrossCovariance) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> n01;
+  CiEkfOptions no;
+  no.fusion = CiFusion::kNaive;
+  int naive_below = 0;  // cases where naive fusion is below the exact posterior: the check can fail
+  for (int trial = 0; trial < 10; ++trial) {
+    const SE3 T1 = RandPose(), T2 = RandPose();
+    const Mat6 P1 = RandSpd(6), P2 = RandSpd(6), Sz = 0.1 * Mat6(RandSpd(6));
+    const std::vector<FilterRow> rows = RowsOf(PoseRow(T1, T2, Sz));
+    std::vector<PoseBelief> ci = {CiPairUpdate(1, {T1, P1}, 2, {T2, P2}, rows, {})};
+    for (double w : {0.2, 0.5, 0.8}) ci.push_back(CiPairUpdateAt(1, {T1, P1}, 2, {T2, P2}, rows, w));
+    const Mat6 L1 = Eigen::LLT<Mat6>(P1).matrixL(), L2 = Eigen::LLT<Mat6>(P2).matrixL();
+    for (int c = 0; c < 6; ++c) {
+      Mat6 W = Mat6::Zero();
+      if (c > 0) {
+        for (int i = 0; i < 36; ++i) W(i) = n01(rng);
+        W *= 0.95 / Eigen::JacobiSVD<Mat6>(W).singularValues()(0);
+      }
+      JointPoseFilter f;
+      f.Reset({{{1, T1}, {2, T2}}, {{1, P1}, {2, P2}}}, 1);
+      Eigen::MatrixXd S = f.XiCovariance();
+      S.topRightCorner<6, 6>() = L1 * W * L2.transpose();
+      S.bottomLeftCorner<6, 6>() = S.topRightCorner<6, 6>().transpose();
+      f.SetXiCovariance(S);
+      f.Update(rows);
+      const Mat6 exact = f.XiCovariance().topLeftCorner<6, 6>();
+      const Mat6 naive = CiPairUpdate(1, {T1, P1}, 2, {T2, P2}, rows, no).P;
+      naive_below += Eigen::SelfAdjointEigenSolver<Mat6>(naive - exact).eigenvalues().minCoeff() < -1e-6 * exact.norm();
+      for (const PoseBelief& b : ci) {
+        const double gap = Eigen::SelfAdjointEigenSolver<Mat6>(b.P - exact).eigenvalues().minCoeff();
+        EXPECT_GT(gap, -1e-10 * exact.norm()) << "trial " << trial << " C " << c;
+      }
+    }
+  }
+  EXPECT_GT(naive_below, 10);
 }
 
 // The golden-section ω is the minimum of the objective over a fine grid (to the grid's spacing),
