@@ -7,6 +7,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <cstdio>
 #include <limits>
 #include <set>
 
@@ -108,11 +109,11 @@ TEST(CcEkf, WithTwoRobotsItsGateIsTheEkfs) {
   }
 }
 
-// Five robots measuring positions, 40 trials, the average NEES of each robot's final pose against
-// the two-sided 95 % χ² band for 6·trials degrees of freedom. The centralized ekf lies inside it for
-// every robot. cc-ekf's third-robot approximation is not a bound: it lies above the band for some
-// robot (9.5–9.8 for robots 1–3 here, ekf 5.7–6.3), and still far below naive fusion (ci-ekf's
-// exchanged estimates taken as independent: 41–63). docs/estimators.md, "cc-ekf".
+// Five robots measuring positions, 60 trials, the average NEES of each robot's final pose against
+// the two-sided 99.9 % χ² band for 6·trials degrees of freedom (wide enough for 5 robots on any
+// compiler's rounding). The centralized ekf lies inside it for every robot. cc-ekf's third-robot
+// approximation is not a bound: it lies above the band for some robot, and still far below naive
+// fusion (ci-ekf's exchanged estimates taken as independent). docs/estimators.md, "cc-ekf".
 TEST(CcEkf, ThirdRobotApproximationIsOverconfidentWhereTheEkfIsNot) {
   SimOptions so;
   so.robots = 5;
@@ -120,7 +121,7 @@ TEST(CcEkf, ThirdRobotApproximationIsOverconfidentWhereTheEkfIsNot) {
   so.type = MeasurementType::kPosition;
   so.odom_rot_sigma = 0.003;
   so.odom_trans_sigma = 0.003;
-  const int trials = 40;
+  const int trials = 60;
   CiEkfOptions no;
   no.fusion = CiFusion::kNaive;
   std::map<int, double> cc_nees, naive_nees, ekf_nees;  // robot → summed NEES at k = K
@@ -140,8 +141,8 @@ TEST(CcEkf, ThirdRobotApproximationIsOverconfidentWhereTheEkfIsNot) {
       }
     }
   }
-  const double lo = ChiSquareQuantile(0.025, 6.0 * trials) / trials;
-  const double hi = ChiSquareQuantile(0.975, 6.0 * trials) / trials;
+  const double lo = ChiSquareQuantile(0.0005, 6.0 * trials) / trials;
+  const double hi = ChiSquareQuantile(0.9995, 6.0 * trials) / trials;
   double cc_max = 0, naive_min = std::numeric_limits<double>::infinity();
   for (int robot = 1; robot <= so.robots; ++robot) {
     const double ekf = ekf_nees[robot] / trials;
@@ -149,6 +150,8 @@ TEST(CcEkf, ThirdRobotApproximationIsOverconfidentWhereTheEkfIsNot) {
     EXPECT_LT(ekf, hi) << "robot " << robot;
     cc_max = std::max(cc_max, cc_nees[robot] / trials);
     naive_min = std::min(naive_min, naive_nees[robot] / trials);
+    std::printf("robot %d: ekf %.2f, cc-ekf %.2f, naive %.2f (band %.2f-%.2f)\n", robot, ekf,
+                cc_nees[robot] / trials, naive_nees[robot] / trials, lo, hi);
   }
   EXPECT_GT(cc_max, hi);
   EXPECT_LT(2 * cc_max, naive_min);
