@@ -10,7 +10,8 @@ study:
   values: [0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9]  # (issue)
   seed: 18                        # master seed; trial t uses TrialSeed(seed, t) (mrloc)
   # dead reckoning, then each estimator plain (the papers' cost) and with each robust loss;
-  # not epgo@huber: its IRLS takes up to 200 EPGO solves per step here (128 s a run)
+  # not epgo@huber: its IRLS takes up to 200 EPGO solves per step here (up to 128 s a run);
+  # docs/reproduction.md has its row from a run with estimators: [dr, epgo@huber]
   estimators: [dr, rpgo, rpgo@gate, rpgo@huber, rpgo@cauchy, rpgo@gnc, drpgo, drpgo@gate, drpgo@huber, drpgo@cauchy, drpgo@gnc, epgo, epgo@gate, epgo@gnc, depgo, depgo@gate, depgo@huber, depgo@gnc, iekf, iekf@gate, ekf, ekf@gate]
   variants: [as-is]               # the simulated rows as they are
   robot: 0                        # the whole team (RMS over robots)

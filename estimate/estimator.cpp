@@ -1,7 +1,10 @@
 #include "estimate/estimator.h"
 
+#include <stdexcept>
+
 #include "estimate/common/check.h"
 #include "estimate/common/error.h"
+#include "estimate/graph/noise.h"
 
 namespace mrloc {
 
@@ -48,7 +51,15 @@ RunResult RunEstimator(Estimator& estimator, const MeasurementSet& set,
       MRLOC_CHECK(set.initial.count(robot), "unknown robot " << robot);
       result.estimates.emplace_hint(result.estimates.end(), PoseId{robot, k}, T);
     }
-    for (const auto& [robot, P] : out.cov) result.covariances.emplace_hint(result.covariances.end(), PoseId{robot, k}, P);
+    for (const auto& [robot, P] : out.cov) {
+      // A covariance the formats refuse (docs/formats.md §2.1) would make the estimates file
+      // unreadable, and one such run would stop a whole batch's evaluation: the run fails here.
+      if (const std::string why = CovarianceProblem(P, 6); !why.empty())
+        throw std::runtime_error(estimator.Name() + ": robot " + std::to_string(robot) + "'s estimate at step " +
+                                 std::to_string(k) + " has an unusable covariance (" + why +
+                                 "): the estimator broke down numerically");
+      result.covariances.emplace_hint(result.covariances.end(), PoseId{robot, k}, P);
+    }
     out.T_0i.clear();
     out.cov.clear();
     result.steps.push_back(std::move(out));

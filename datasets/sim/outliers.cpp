@@ -5,6 +5,7 @@
 #include <numbers>
 #include <random>
 
+#include "datasets/sim/draw.h"
 #include "estimate/common/check.h"
 
 namespace mrloc {
@@ -13,7 +14,9 @@ namespace {
 
 SO3 UniformRotation(std::mt19937_64& rng) {
   std::normal_distribution<double> n(0, 1);
-  Eigen::Quaterniond q(n(rng), n(rng), n(rng), n(rng));  // Haar: a normalized 4-D Gaussian
+  // Haar: a normalized 4-D Gaussian. Drawn last coefficient first (Draw3's order).
+  const double z = n(rng), y = n(rng), x = n(rng), w = n(rng);
+  Eigen::Quaterniond q(w, x, y, z);
   if (q.norm() < 1e-12) q = Eigen::Quaterniond::Identity();
   q.normalize();
   return SO3::FromQuaternion(q);
@@ -21,12 +24,12 @@ SO3 UniformRotation(std::mt19937_64& rng) {
 
 Vec3 UniformInCube(double half, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(-half, half);
-  return Vec3(u(rng), u(rng), u(rng));
+  return Draw3(u, rng);
 }
 
 Vec3 UniformOnSphere(std::mt19937_64& rng) {
   std::normal_distribution<double> n(0, 1);
-  Vec3 v(n(rng), n(rng), n(rng));
+  const Vec3 v = Draw3(n, rng);
   return v.norm() < 1e-12 ? Vec3::UnitX() : Vec3(v.normalized());
 }
 

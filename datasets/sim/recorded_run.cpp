@@ -131,8 +131,13 @@ class TrueMotion {
 std::string EncoderTicks(const RecordedRunOptions& o, const TrueMotion& m, int r, double t_end, Draws& d) {
   const double h = TrueMotion::h;
   const double m_per_tick = 2 * M_PI * o.wheel_radius / o.ticks_per_rev;
-  const double scale_l = 1 + o.radius_error * (d.U() < 0.5 ? -1 : 1) * d.U();
-  const double scale_r = 1 + o.radius_error * (d.U() < 0.5 ? -1 : 1) * d.U();
+  // Each wheel's error: a sign, then a magnitude, drawn in that order on every compiler.
+  auto wheel_scale = [&] {
+    const double sign = d.U() < 0.5 ? -1 : 1;
+    return 1 + o.radius_error * sign * d.U();
+  };
+  const double scale_l = wheel_scale();
+  const double scale_r = wheel_scale();
   std::string odo = "t,left_ticks,right_ticks\n";
   double t = -0.05, travel_l = 0, travel_r = 0;
   int i_prev = 0;

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "datasets/io/csv.h"
+#include "datasets/sim/draw.h"
 #include "datasets/sim/outliers.h"
 #include "datasets/sim/seed.h"
 #include "datasets/sim/vmf.h"
@@ -71,7 +72,7 @@ std::vector<std::vector<Vec3>> SetpointPaths(const SimOptions& o, std::mt19937_6
   std::uniform_real_distribution<double> uniform(0, 1);
   std::vector<std::vector<Vec3>> pos(o.robots);
   for (int i = 0; i < o.robots; ++i) {
-    pos[i].push_back(Vec3(o.spacing * i, 0, 1) + Vec3(n(rng), n(rng), 0.2 * n(rng)));
+    pos[i].push_back(Vec3(o.spacing * i, 0, 1) + Draw3(n, rng).cwiseProduct(Vec3(1, 1, 0.2)));
   }
   const double step = o.speed * o.dt;
   for (int k = 1; k <= o.steps; ++k) {
@@ -84,7 +85,7 @@ std::vector<std::vector<Vec3>> SetpointPaths(const SimOptions& o, std::mt19937_6
       if (uniform(rng) < std::min(1.0, to.norm() / (2 * o.radius)) && to.norm() > 1e-9) {
         dir = to.normalized();
       } else {
-        dir = Vec3(n(rng), n(rng), 0.3 * n(rng)).normalized();
+        dir = Draw3(n, rng).cwiseProduct(Vec3(1, 1, 0.3)).normalized();
       }
       pos[i].push_back(p + step * dir);
     }
@@ -95,7 +96,7 @@ std::vector<std::vector<Vec3>> SetpointPaths(const SimOptions& o, std::mt19937_6
 SO3 RotationNoise(RotationNoiseModel model, double sigma, double kappa, std::mt19937_64& rng) {
   if (model == RotationNoiseModel::kVmf) return SampleVmfRotation(kappa, rng);
   std::normal_distribution<double> n(0, 1);
-  return SO3::Exp(sigma * Vec3(n(rng), n(rng), n(rng)));
+  return SO3::Exp(sigma * Draw3(n, rng));
 }
 
 // d + n, n ~ N(0, distance_sigma² + (distance_fraction·d)²), clamped at 0.
@@ -106,7 +107,7 @@ DistanceMeasurement NoisyDistance(const SimOptions& o, double d, std::mt19937_64
 }
 Vec3 Gauss3(double sigma, std::mt19937_64& rng) {
   std::normal_distribution<double> n(0, sigma > 0 ? sigma : 1);
-  return sigma > 0 ? Vec3(n(rng), n(rng), n(rng)) : Vec3::Zero();
+  return sigma > 0 ? Draw3(n, rng) : Vec3::Zero();
 }
 
 }  // namespace
@@ -239,8 +240,10 @@ MeasurementSet Simulate(const SimOptions& o, std::uint64_t seed) {
   PoseTable truth = SimTrajectory(o, seed);
   for (int i = 1; i <= o.robots; ++i) {
     const SE3& T = truth[{i, 0}];
-    set.initial[i] = SE3(T.rotation() * RotationNoise(RotationNoiseModel::kGaussian, o.initial_rot_sigma, 1, rng),
-                         T.translation() + Gauss3(o.initial_trans_sigma, rng));
+    // Translation noise first, then rotation (Draw3's order, draw.h).
+    const Vec3 dt = Gauss3(o.initial_trans_sigma, rng);
+    const SO3 dR = RotationNoise(RotationNoiseModel::kGaussian, o.initial_rot_sigma, 1, rng);
+    set.initial[i] = SE3(T.rotation() * dR, T.translation() + dt);
   }
   for (int k = 0; k <= o.steps; ++k) {
     if (k > 0) {
@@ -266,10 +269,12 @@ MeasurementSet Simulate(const SimOptions& o, std::uint64_t seed) {
         const SE3 T_ij = Ti.Inverse() * Tj;
         Measurement z;
         switch (type) {
-          case MeasurementType::kPose:
-            z = PoseMeasurement{SE3(T_ij.rotation() * RotationNoise(o.rotation_noise, o.meas_rot_sigma, o.meas_kappa, rng),
-                                    T_ij.translation() + Gauss3(o.meas_trans_sigma, rng))};
+          case MeasurementType::kPose: {
+            const Vec3 dt = Gauss3(o.meas_trans_sigma, rng);  // translation first (draw.h)
+            const SO3 dR = RotationNoise(o.rotation_noise, o.meas_rot_sigma, o.meas_kappa, rng);
+            z = PoseMeasurement{SE3(T_ij.rotation() * dR, T_ij.translation() + dt)};
             break;
+          }
           case MeasurementType::kOrientation:
             z = OrientationMeasurement{T_ij.rotation() *
                                        RotationNoise(o.rotation_noise, o.meas_rot_sigma, o.meas_kappa, rng)};

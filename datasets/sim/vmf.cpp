@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "datasets/sim/draw.h"
 #include "estimate/common/check.h"
 
 namespace mrloc {
@@ -28,7 +29,7 @@ Eigen::Quaterniond SampleVmfQuaternion(double kappa, std::mt19937_64& rng) {
   std::normal_distribution<double> n(0, 1);
   Vec3 v;
   do {
-    v = Vec3(n(rng), n(rng), n(rng));
+    v = Draw3(n, rng);
   } while (v.norm() < 1e-12);
   v.normalize();
   const double s = std::sqrt(std::max(0.0, 1 - w * w));

@@ -106,7 +106,7 @@ void CcEkf::ExchangeAndUpdate(int a, int b, const std::vector<InterRobotRow>& ab
 StepOutput CcEkf::Step(const StepInput& in) {
   MRLOC_CHECK(in.k == next_k_, "step " << in.k << " out of order");
   ++next_k_;
-  RequireCovariances(in, "cc-ekf");
+  RequireCovariances(in, "cc-ekf", "its noise model (a filter)");
   StepOutput out;
   // 1. Prediction, each robot with its own odometry; its factors move with its F.
   if (in.k > 0)

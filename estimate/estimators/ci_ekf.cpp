@@ -97,7 +97,7 @@ void CiEkf::Reset(const Priors& priors) {
 StepOutput CiEkf::Step(const StepInput& in) {
   MRLOC_CHECK(in.k == next_k_, "step " << in.k << " out of order");
   ++next_k_;
-  RequireCovariances(in, "ci-ekf");
+  RequireCovariances(in, "ci-ekf", "its noise model (a filter)");
   StepOutput out;
   // 1. Prediction, each robot with its own odometry.
   if (in.k > 0)

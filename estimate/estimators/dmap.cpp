@@ -368,7 +368,7 @@ void Dmap::Reset(const Priors& priors) { window_.emplace(options_, priors); }
 
 StepOutput Dmap::Step(const StepInput& in) {
   MRLOC_CHECK(window_, "Step before Reset");
-  RequireCovariances(in, who_);
+  RequireCovariances(in, who_, "its MAP cost (Nerurkar 2009, eq. (4))");
   StepOutput out;
   out.landmarks_gated = window_->AddStep(in);
   const bool full = options_.window > 0 && window_->steps() >= options_.window;

@@ -11,7 +11,7 @@ Ekf::Ekf(EkfOptions options) : options_(std::move(options)) { options_.Validate(
 void Ekf::Reset(const Priors& priors) { filter_.Reset(priors, options_.known_prior_sigma); }
 
 StepOutput Ekf::Step(const StepInput& in) {
-  RequireCovariances(in, "ekf");
+  RequireCovariances(in, "ekf", "its noise model (a filter)");
   if (in.k > 0) filter_.Predict(in);
   StepOutput out;
   std::vector<FilterRow> all = filter_.InterRobotRows(in);

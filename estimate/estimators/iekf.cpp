@@ -11,7 +11,7 @@ Iekf::Iekf(IekfOptions options) : options_(std::move(options)) { options_.Valida
 void Iekf::Reset(const Priors& priors) { filter_.Reset(priors, options_.known_prior_sigma); }
 
 StepOutput Iekf::Step(const StepInput& in) {
-  RequireCovariances(in, "iekf");
+  RequireCovariances(in, "iekf", "its noise model (a filter)");
   if (in.k > 0) filter_.Predict(in);
   StepOutput out;
   // One row at a time, each gated on its innovation at the state the previous rows left.

@@ -56,7 +56,7 @@ void SciEkf::Reset(const Priors& priors) {
 StepOutput SciEkf::Step(const StepInput& in) {
   MRLOC_CHECK(in.k == next_k_, "step " << in.k << " out of order");
   ++next_k_;
-  RequireCovariances(in, "sci-ekf");
+  RequireCovariances(in, "sci-ekf", "its noise model (a filter)");
   StepOutput out;
   // 1. Prediction: both parts transported, the odometry noise independent.
   if (in.k > 0)

@@ -199,7 +199,14 @@ TEST(Ekf, NeedsACovarianceOnEveryRow) {
   MeasurementSet set = Simulate(Small(), 1);
   set.inter_time[0].cov = Covariance();
   Ekf f;
-  EXPECT_THROW(RunEstimator(f, set), InputError);
+  try {
+    RunEstimator(f, set);
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {  // names the filter's need, not an option it does not have
+    const std::string what = e.what();
+    EXPECT_NE(what.find("ekf: its noise model (a filter) needs a covariance on every measurement"), std::string::npos) << what;
+    EXPECT_EQ(what.find("weighting"), std::string::npos) << what;
+  }
   EkfOptions bad;
   bad.known_prior_sigma = -1;
   EXPECT_THROW(Ekf{bad}, UsageError);

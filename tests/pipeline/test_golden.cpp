@@ -93,6 +93,22 @@ TEST(GoldenProcess, RenderedRunUnchanged) {
   ExpectGolden(out / "errors.csv", "process/errors.csv");
 }
 
+// The simulator's draws, pinned: the same seed gives the same set under every compiler. Function
+// arguments are evaluated in an unspecified order, so Vec3(n(rng), n(rng), n(rng)) once drew the
+// coordinates in opposite orders under gcc and clang (datasets/sim/draw.h). The two configs cover
+// the Gaussian and VMF streams, setpoint paths, noisy initial poses and every outlier kind.
+TEST(GoldenSimulate, TheSameSetOnEveryCompiler) {
+  test::TempDir tmp;
+  for (const char* c : {"gaussian", "vmf"}) {
+    const fs::path out = tmp / c;
+    const auto r = RunMrloc("simulate --config " + Q(Golden(std::string("simulate/") + c + ".yaml")) +
+                            " --trials 1 --seed 3 --out " + Q(out) + " -q");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    for (const char* f : {"truth.csv", "initial.csv", "inter_time.csv", "inter_robot.csv", "outliers.csv"})
+      ExpectGolden(out / "trial_0000" / f, std::string("simulate/") + c + "/" + f);
+  }
+}
+
 // Issue 16 changed solvers' paths, not their minimizers: drpgo (and dr with landmarks) solve
 // each G_i(k) by Levenberg–Marquardt instead of Algorithm 1, LM builds each trial point's system
 // once, and both LMs (rpgo's, EPGO's) factor systems of up to 60 unknowns densely. Every estimate pinned before (golden/before_issue16/, the files it rewrote) is
