@@ -129,14 +129,32 @@ std::string FinalView(const StudyOptions& study, const fs::path& out, const std:
     points.push_back(std::move(p));
   }
   WriteFileAtomic(out / "final.csv", FinalCsv(points, study.sweep));
+  // final.png: every curve. Then per base estimator, with intervals and dead reckoning (the
+  // estimator that uses no inter-robot row) dashed: final-BASE.png, and rejection-BASE.png where
+  // any of its curves rejects. All capped at twice dead reckoning's largest error (sweep_table.h).
+  std::string reference;
+  for (const std::string& e : study.estimators)
+    if (!GetEstimator(e).traits.uses_inter_robot) reference = e;
+  const std::vector<FinalFigure> by_base = FinalFigures(points, reference);
+  const double y_cap = by_base.empty() ? 0 : by_base.front().y_cap;
+  const std::string at = ", final step k = " + std::to_string(last_step);
   const auto series = FinalSeries(points, false);
-  if (!series.empty()) {
-    WriteLinePlot(out / "final.png", series,
-                  {study.title + " - final step k = " + std::to_string(last_step), study.sweep, "RMS position error [m]",
+  if (!series.empty())
+    WriteLinePlot(out / "final.png", series, {study.title + at, study.sweep, "RMS position error [m]", 900, 560, false, y_cap});
+  std::string figures;
+  for (const FinalFigure& f : by_base) {
+    WriteLinePlot(out / ("final-" + f.base + ".png"), f.rms,
+                  {study.title + " - " + f.base + at, study.sweep, "RMS position error [m], 95% interval", 900, 560,
+                   false, f.y_cap});
+    figures += ", final-" + f.base + ".png";
+    if (f.rejection.empty()) continue;
+    WriteLinePlot(out / ("rejection-" + f.base + ".png"), f.rejection,
+                  {study.title + " - " + f.base + ", rejected rows", study.sweep, "precision (solid), recall (dashed)",
                    900, 560});
+    figures += ", rejection-" + f.base + ".png";
   }
   std::string md = "### The final step k = " + std::to_string(last_step) + " against " + study.sweep +
-                   " (final.csv, final.png)\n\n" + FinalMarkdown(points, study.sweep);
+                   " (final.csv, final.png" + figures + ")\n\n" + FinalMarkdown(points, study.sweep);
   if (!study.gap_from.empty()) {
     std::string best;
     for (const std::string& e : study.gap_to) best += (best.empty() ? "" : ", ") + e;

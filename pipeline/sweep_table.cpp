@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <map>
 #include <optional>
 #include <tuple>
 
 #include "datasets/io/csv.h"
+#include "estimate/registry.h"
 
 namespace mrloc {
 
@@ -24,6 +26,13 @@ std::vector<std::vector<FinalPoint>> Curves(const std::vector<FinalPoint>& point
     curves[it->second].push_back(p);
   }
   return curves;
+}
+
+// A sweep value or a rejection ratio as a number; NaN where the text is not one (empty cells).
+double Number(const std::string& text) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  return end == text.c_str() || *end != '\0' ? std::numeric_limits<double>::quiet_NaN() : v;
 }
 
 std::string Label(const FinalPoint& p) { return (p.variant == "as-is" ? "" : p.variant + " ") + p.estimator; }
@@ -128,23 +137,56 @@ std::string GapMarkdown(const std::vector<FinalPoint>& points, const std::string
 std::vector<PlotSeries> FinalSeries(const std::vector<FinalPoint>& points, bool with_intervals) {
   std::vector<PlotSeries> series;
   for (const auto& c : Curves(points)) {
-    PlotSeries mean{Label(c.front()), {}, {}}, lo{Label(c.front()) + " 95% lo", {}, {}}, hi{Label(c.front()) + " 95% hi", {}, {}};
+    PlotSeries s{Label(c.front()), {}, {}};
     for (const FinalPoint& p : c) {
-      char* end = nullptr;
-      const double x = std::strtod(p.value.c_str(), &end);
-      if (end == p.value.c_str() || *end != '\0') continue;
-      mean.x.push_back(x), mean.y.push_back(p.rms);
-      lo.x.push_back(x), lo.y.push_back(p.rms_lo);
-      hi.x.push_back(x), hi.y.push_back(p.rms_hi);
+      const double x = Number(p.value);
+      if (!std::isfinite(x)) continue;
+      s.x.push_back(x), s.y.push_back(p.rms);
+      if (with_intervals) s.lo.push_back(p.rms_lo), s.hi.push_back(p.rms_hi);
     }
-    if (mean.x.empty()) continue;
-    series.push_back(mean);
-    if (with_intervals) {
-      series.push_back(lo);
-      series.push_back(hi);
-    }
+    if (!s.x.empty()) series.push_back(std::move(s));
   }
   return series;
+}
+
+std::vector<FinalFigure> FinalFigures(const std::vector<FinalPoint>& points, const std::string& reference) {
+  std::vector<FinalPoint> ref;
+  for (const FinalPoint& p : points)
+    if (p.estimator == reference) ref.push_back(p);
+  std::vector<PlotSeries> ref_series = FinalSeries(ref, false);
+  double y_cap = 0;
+  for (PlotSeries& s : ref_series) {
+    s.style = LineStyle::kDashed;
+    s.colour = 0;
+    for (double y : s.y) y_cap = std::max(y_cap, 2 * y);
+  }
+  std::vector<FinalFigure> figures;
+  std::map<std::string, std::size_t> index;
+  for (const auto& c : Curves(points)) {
+    const std::string base(BaseEstimatorName(c.front().estimator));
+    if (c.front().estimator == reference) continue;
+    auto rms = FinalSeries(c, true);
+    if (rms.empty()) continue;  // no numeric sweep value
+    auto [it, inserted] = index.try_emplace(base, figures.size());
+    if (inserted) figures.push_back({base, ref_series, {}, y_cap});
+    FinalFigure& f = figures[it->second];
+    const int colour = static_cast<int>(f.rms.size() - ref_series.size()) + 1;
+    rms.front().colour = colour;
+    f.rms.push_back(std::move(rms.front()));
+    PlotSeries precision{Label(c.front()) + " precision", {}, {}}, recall{Label(c.front()) + " recall", {}, {}};
+    precision.colour = recall.colour = colour;
+    recall.style = LineStyle::kDashed;
+    bool any = false;
+    for (const FinalPoint& p : c) {
+      const double x = Number(p.value);
+      if (!std::isfinite(x)) continue;
+      precision.x.push_back(x), precision.y.push_back(Number(p.precision));
+      recall.x.push_back(x), recall.y.push_back(Number(p.recall));
+      any = any || std::isfinite(precision.y.back());  // rejected something at this value
+    }
+    if (any) f.rejection.push_back(std::move(precision)), f.rejection.push_back(std::move(recall));
+  }
+  return figures;
 }
 
 }  // namespace mrloc

@@ -32,8 +32,22 @@ std::string BreakdownValue(const std::vector<FinalPoint>& curve);
 // than `from` and `to`, one column per sweep value; then the gap itself, rms_from − rms_best.
 std::string GapMarkdown(const std::vector<FinalPoint>& points, const std::string& sweep, const std::string& from,
                         const std::vector<std::string>& to);
-// One series per (variant, estimator) against the numeric sweep value, with its interval bounds
-// as two thin series ("... 95% lo/hi") after it; values that are not numbers are skipped.
+// One series per (variant, estimator) against the numeric sweep value, with its 95 % interval as
+// the series' band when `with_intervals`; values that are not numbers are skipped.
 std::vector<PlotSeries> FinalSeries(const std::vector<FinalPoint>& points, bool with_intervals);
+
+// A study's figures per base estimator (the name before '@': rpgo with rpgo@gate, rpgo@gnc, ...),
+// so that each figure holds a handful of curves: `rms`, each curve's final RMS with its 95 % band
+// and `reference` (dead reckoning) dashed in every group; `rejection`, each curve's rejection
+// precision (solid) and recall (dashed, the curve's colour) against the sweep, of the curves
+// that reject a row at some value (a precision), so empty when none does. A curve has the same colour in both. `y_cap` is twice the reference's
+// largest final RMS (a curve above it is worse than dead reckoning by 2×: broken down), 0 without
+// a reference. The reference gets no group of its own.
+struct FinalFigure {
+  std::string base;
+  std::vector<PlotSeries> rms, rejection;
+  double y_cap = 0;
+};
+std::vector<FinalFigure> FinalFigures(const std::vector<FinalPoint>& points, const std::string& reference);
 
 }  // namespace mrloc

@@ -142,8 +142,11 @@ SolveSummary SolveLocalGraph(const LocalGraph& g, const LocalGraphOptions& optio
   LevenbergMarquardtOptions lmo;
   lmo.epsilon = options.descent.epsilon;
   lmo.exact_hessian_fallback = options.weighting == Weighting::kUnit;  // levenberg_marquardt.h
-  auto solve = [&](const PoseGraphCost& c, std::vector<SE3>* xx) {
-    return lm ? MinimizeLevenbergMarquardt(c, xx, lmo) : MinimizeGradientDescent(c, xx, options.descent);
+  auto solve = [&](const PoseGraphCost& c, std::vector<SE3>* xx, int max_iterations = 0) {
+    LevenbergMarquardtOptions capped_lm = lmo;
+    auto gd = options.descent;
+    if (max_iterations > 0) capped_lm.max_iterations = gd.max_iterations = max_iterations;
+    return lm ? MinimizeLevenbergMarquardt(c, xx, capped_lm) : MinimizeGradientDescent(c, xx, gd);
   };
   SolveSummary s;
   std::vector<double> weights(graph.edges().size(), 1.0);

@@ -97,9 +97,10 @@ struct LocalGraph {
   int k = 0;                               // the step (for the rows a robust solve rejects)
 };
 
-// With covariance weighting or the χ² gate: an InputError naming the first row of step `in`
-// without a covariance; `who` names the estimator, `why` the option that needs them.
-void RequireCovariances(const StepInput& in, const char* who, const char* why = "weighting: covariance");
+// Where covariances are needed (covariance weighting, the χ² gate, a filter's noise model): an
+// InputError naming the first row of step `in` without one; `who` names the estimator, `why` what
+// needs them.
+void RequireCovariances(const StepInput& in, const char* who, const char* why);
 
 // Whether the graph has anything beyond i's prior (else the solution is the prior).
 bool HasMeasurements(const LocalGraph& g);

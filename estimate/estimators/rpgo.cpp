@@ -89,9 +89,12 @@ SolveSummary SolveCost(const GraphCost& g, std::vector<SE3>* values, const RpgoO
                        std::span<const Edge> edges = {}, RobustResult* robust = nullptr) {
   MRLOC_CHECK(options.solver != RpgoSolver::kIncremental, "SolveCost: the incremental solver grows with the graph");
   std::vector<SE3> x = VariablesOf(g, *values);
-  auto solve = [&](const PoseGraphCost& cost, std::vector<SE3>* xx) {
-    return options.solver == RpgoSolver::kGradientDescent ? MinimizeGradientDescent(cost, xx, options.Gd())
-                                                          : MinimizeLevenbergMarquardt(cost, xx, options.Lm());
+  auto solve = [&](const PoseGraphCost& cost, std::vector<SE3>* xx, int max_iterations = 0) {
+    auto gd = options.Gd();
+    auto lm = options.Lm();
+    if (max_iterations > 0) gd.max_iterations = lm.max_iterations = max_iterations;
+    return options.solver == RpgoSolver::kGradientDescent ? MinimizeGradientDescent(cost, xx, gd)
+                                                          : MinimizeLevenbergMarquardt(cost, xx, lm);
   };
   SolveSummary s;
   if (robust) {

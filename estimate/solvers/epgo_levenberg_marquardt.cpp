@@ -164,14 +164,16 @@ RobustResult MinimizeRobustEpgo(const EpgoCost& cost, std::span<const char> robu
                      false, &r);
     return r.r.head(r.dim).squaredNorm();
   };
-  p.solve = [&](const std::vector<double>* w) {
+  p.solve = [&](const std::vector<double>* w, int max_iterations) {
     std::vector<EpgoEdge> edges;
     for (std::size_t e = 0; e < n; ++e) {
       if (w && (*w)[e] <= 0) continue;
       edges.push_back(w && (*w)[e] < 1 ? ScaledEpgoEdge(cost.edges()[e], (*w)[e]) : cost.edges()[e]);
     }
     EpgoCost c(cost.num_nodes(), std::move(edges));
-    const SolveSummary s = MinimizeEpgo(&c, x, options);
+    EpgoSolverOptions capped = options;
+    if (max_iterations > 0) capped.max_iterations = max_iterations;
+    const SolveSummary s = MinimizeEpgo(&c, x, capped);
     aligned.AlignSigns(*x);
     return s;
   };

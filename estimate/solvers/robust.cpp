@@ -17,6 +17,7 @@ void RobustOptions::Validate(const char* who) const {
   if (!(gnc_factor > 1) || !std::isfinite(gnc_factor)) fail("gnc_factor must be > 1");
   if (robust_max_rounds < 1) fail("robust_max_rounds must be >= 1");
   if (!(weight_tolerance > 0)) fail("weight_tolerance must be > 0");
+  if (robust_inner_iterations < 0) fail("robust_inner_iterations must be >= 0");
 }
 
 double RobustRho(RobustLoss loss, double s, double c2) {
@@ -128,7 +129,9 @@ RobustResult MinimizeRobust(const PoseGraphCost& cost, std::span<const char> rob
   for (std::size_t e = 0; e < n; ++e)
     if (robust[e]) p.c2[e] = threshold(cost.edges()[e]);
   p.squared_residual = [&](std::size_t e) { return SquaredResidual(cost.edges()[e], *x); };
-  p.solve = [&](const std::vector<double>* w) { return w ? solve(WeightedCost(cost, *w), x) : solve(cost, x); };
+  p.solve = [&](const std::vector<double>* w, int max_iterations) {
+    return w ? solve(WeightedCost(cost, *w), x, max_iterations) : solve(cost, x, max_iterations);
+  };
   return MinimizeRobustProblem(p, o);
 }
 
@@ -141,8 +144,8 @@ RobustResult MinimizeRobustProblem(const RobustProblem& p, const RobustOptions& 
   res.rejected.assign(n, 0);
   int iterations = 0;
   double initial_cost = 0;
-  auto run = [&] {
-    res.summary = p.solve(res.rounds == 0 ? nullptr : &res.weights);
+  auto run = [&](int max_iterations = 0) {
+    res.summary = p.solve(res.rounds == 0 ? nullptr : &res.weights, max_iterations);
     if (res.rounds == 0) initial_cost = res.summary.initial_cost;
     iterations += res.summary.iterations;
     ++res.rounds;
@@ -182,6 +185,8 @@ RobustResult MinimizeRobustProblem(const RobustProblem& p, const RobustOptions& 
       }
       for (std::size_t e = 0; e < n; ++e) res.rejected[e] = res.weights[e] == 0;
     } else {
+      const int inner = o.robust_inner_iterations;
+      bool converged = false;
       while (res.rounds < o.robust_max_rounds) {
         double change = 0;
         for (std::size_t e = 0; e < n; ++e) {
@@ -190,8 +195,14 @@ RobustResult MinimizeRobustProblem(const RobustProblem& p, const RobustOptions& 
           change = std::max(change, std::abs(w - res.weights[e]));
           res.weights[e] = w;
         }
-        if (change <= o.weight_tolerance) break;
-        run();
+        // A capped solve that stopped at its cap has not reached its minimum: go on.
+        converged = change <= o.weight_tolerance && (inner == 0 || res.summary.termination != Termination::kMaxIterations);
+        if (converged) break;
+        run(inner);
+        residuals();
+      }
+      if (inner > 0 && !converged) {
+        run();  // out of rounds: the final weights' minimum
         residuals();
       }
       for (std::size_t e = 0; e < n; ++e) res.rejected[e] = robust[e] && u[e] > 1;

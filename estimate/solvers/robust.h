@@ -17,7 +17,11 @@
 // then w = ρ'(s)) is a majorize–minimize scheme: the robust cost never rises, and its fixed point
 // is a stationary point of Σ½ρ. Each weighted solve is the estimator's own (LM or Algorithm 1),
 // warm-started from the last; an edge of weight w has its residual scaled by √w, and an edge of
-// weight 0 is left out.
+// weight 0 is left out. With robust_inner_iterations = n > 0 (huber, cauchy) each weighted solve
+// stops after n iterations instead: the weights follow every step, as Ceres applies a loss
+// function. The surrogate still never rises (each step lowers it), and the loop ends only at
+// unchanged weights after a solve that converged; out of rounds, one last solve runs to
+// convergence, so the values returned always minimize their final weighted cost.
 //
 // An inter-robot or landmark edge counts as rejected (StepOutput::rejected; inter-time edges
 // rejected under robust_odometry are not listed) when it is left out of the final solve (gnc_tls: weight 0) or, for
@@ -49,6 +53,9 @@ struct RobustOptions {
   double gnc_factor = 1.4;        // gnc_tls: μ ← μ·this per round (Yang et al. 2020)
   double weight_tolerance = 1e-9; // huber, cauchy: stop when no weight changes by more
   bool robust_odometry = false;   // false: inter-time edges are known inliers, never down-weighted
+  // huber, cauchy: solver iterations per reweighting; 0 (default): each weighted solve to its
+  // convergence; n > 0: reweight after every n iterations (faster at high outlier rates)
+  int robust_inner_iterations = 0;
 
   // Throws UsageError naming the first bad field; `who` names the estimator.
   void Validate(const char* who) const;
@@ -60,6 +67,7 @@ struct RobustOptions {
     v("robust_max_rounds", robust_max_rounds);
     v("weight_tolerance", weight_tolerance);
     v("robust_odometry", robust_odometry);
+    v("robust_inner_iterations", robust_inner_iterations);
   }
   bool Active() const { return robust_loss != RobustLoss::kNone; }
 };
@@ -100,8 +108,9 @@ std::vector<char> RobustMask(std::span<const Edge> edges, const RobustOptions& o
 // The row behind an inter-robot or landmark edge (its line, ends and type), rejected at step k.
 RejectedRow RejectedRowOf(const Edge& e, int k);
 
-// One weighted solve of `cost` from *x (the estimator's solver).
-using WeightedSolve = std::function<SolveSummary(const PoseGraphCost& cost, std::vector<SE3>* x)>;
+// One weighted solve of `cost` from *x (the estimator's solver), of at most max_iterations
+// iterations when that is > 0 (else the solver's own limit).
+using WeightedSolve = std::function<SolveSummary(const PoseGraphCost& cost, std::vector<SE3>* x, int max_iterations)>;
 
 struct RobustResult;
 // The inter-robot and landmark rows among edges[first..] that robust solve r rejected, appended
@@ -118,13 +127,13 @@ struct RobustResult {
 
 // The reweighting loop itself, for any cost of n edges (pose-graph or EPGO): c2[e] is edge e's
 // inlier threshold c̄² (read where robust[e] != 0), squared_residual(e) its ‖r_e‖² at the current
-// values, and solve(w) one solve from them with the edges weighted by w (nullptr: unweighted),
-// which updates the values.
+// values, and solve(w, n) one solve from them with the edges weighted by w (nullptr: unweighted)
+// of at most n iterations (0: the solver's own limit), which updates the values.
 struct RobustProblem {
   std::span<const char> robust;
   std::vector<double> c2;
   std::function<double(std::size_t e)> squared_residual;
-  std::function<SolveSummary(const std::vector<double>* w)> solve;
+  std::function<SolveSummary(const std::vector<double>* w, int max_iterations)> solve;
 };
 RobustResult MinimizeRobustProblem(const RobustProblem& p, const RobustOptions& o);
 

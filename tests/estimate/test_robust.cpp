@@ -38,37 +38,51 @@ TEST(Robust, LossesAreTheirClosedForms) {
 }
 
 // IRLS ends where the robust cost's directional derivatives vanish (central differences along
-// random tangent directions of every node, not the solver's own gradient).
+// random tangent directions of every node, not the solver's own gradient), whether each weighted
+// solve converges or stops after one or three iterations (robust_inner_iterations), and the
+// capped loops end where the default one does.
 TEST(Robust, HuberAndCauchyEndAtAStationaryPointOfTheRobustCost) {
   const MeasurementSet s = Simulate(Contaminated(0.2), 5);
   const MeasurementGraph g = BuildGraph(s, 12);
   for (RobustLoss loss : {RobustLoss::kHuber, RobustLoss::kCauchy}) {
-    RpgoOptions o;
-    o.robust.robust_loss = loss;
-    o.epsilon = 1e-11;
-    std::vector<SE3> values = DeadReckoningValues(s, g).T_0u;
-    RobustResult rr;
-    SolveGraph(g, &values, o, &rr);
-    EXPECT_GT(rr.rounds, 2);
-    const GraphCost gc = BuildCost(g);
-    const std::vector<char> mask = RobustMask(g.edges(), o.robust);
-    std::vector<SE3> x;
-    for (std::size_t u = 0; u < gc.variable.size(); ++u)
-      if (gc.variable[u] != kGroundedIndex) x.push_back(values[u]);
-    test::ExpectStationaryAlongRandomDirections(
-        x.size(),
-        [&](const std::vector<Vec6>& d, double t) {
-          std::vector<SE3> y = x;
-          for (std::size_t u = 0; u < y.size(); ++u) y[u] = Retract(x[u], t * d[u]);
-          return RobustCost(gc.cost, mask, y, o.robust);
-        },
-        std::string(NameOf(loss)));
-    // And not the plain solution: the loss changed the estimate.
-    std::vector<SE3> plain = DeadReckoningValues(s, g).T_0u;
-    SolveGraph(g, &plain, RpgoOptions{});
-    double moved = 0;
-    for (std::size_t u = 0; u < plain.size(); ++u) moved = std::max(moved, (plain[u].translation() - values[u].translation()).norm());
-    EXPECT_GT(moved, 1e-3) << NameOf(loss);
+    std::vector<SE3> by_default;
+    for (int inner : {0, 1, 3}) {
+      SCOPED_TRACE("robust_inner_iterations " + std::to_string(inner));
+      RpgoOptions o;
+      o.robust.robust_loss = loss;
+      o.robust.robust_inner_iterations = inner;
+      o.robust.robust_max_rounds = 2000;
+      o.epsilon = 1e-11;
+      std::vector<SE3> values = DeadReckoningValues(s, g).T_0u;
+      RobustResult rr;
+      SolveGraph(g, &values, o, &rr);
+      EXPECT_GT(rr.rounds, 2);
+      EXPECT_LT(rr.rounds, o.robust.robust_max_rounds);  // ended at unchanged weights
+      if (inner == 0) by_default = values;
+      double apart = 0;
+      for (std::size_t u = 0; u < values.size(); ++u)
+        apart = std::max(apart, (by_default[u].translation() - values[u].translation()).norm());
+      EXPECT_LT(apart, 1e-6);
+      const GraphCost gc = BuildCost(g);
+      const std::vector<char> mask = RobustMask(g.edges(), o.robust);
+      std::vector<SE3> x;
+      for (std::size_t u = 0; u < gc.variable.size(); ++u)
+        if (gc.variable[u] != kGroundedIndex) x.push_back(values[u]);
+      test::ExpectStationaryAlongRandomDirections(
+          x.size(),
+          [&](const std::vector<Vec6>& d, double t) {
+            std::vector<SE3> y = x;
+            for (std::size_t u = 0; u < y.size(); ++u) y[u] = Retract(x[u], t * d[u]);
+            return RobustCost(gc.cost, mask, y, o.robust);
+          },
+          std::string(NameOf(loss)));
+      // And not the plain solution: the loss changed the estimate.
+      std::vector<SE3> plain = DeadReckoningValues(s, g).T_0u;
+      SolveGraph(g, &plain, RpgoOptions{});
+      double moved = 0;
+      for (std::size_t u = 0; u < plain.size(); ++u) moved = std::max(moved, (plain[u].translation() - values[u].translation()).norm());
+      EXPECT_GT(moved, 1e-3) << NameOf(loss);
+    }
   }
 }
 
@@ -143,6 +157,9 @@ TEST(Robust, OptionsAreValidated) {
   EXPECT_THROW(o.Validate(), UsageError);
   o.robust.gnc_factor = 1.4;
   o.robust.robust_quantile = 1;
+  EXPECT_THROW(o.Validate(), UsageError);
+  o.robust.robust_quantile = 0.99;
+  o.robust.robust_inner_iterations = -1;
   EXPECT_THROW(o.Validate(), UsageError);
 }
 

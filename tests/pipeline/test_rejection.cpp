@@ -3,6 +3,8 @@
 // recall, and the breakdown value of a sweep.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "common/test_util.h"
 #include "datasets/io/measurement_io.h"
 #include "datasets/sim/simulator.h"
@@ -99,6 +101,8 @@ TEST(SweepTable, ReproduceWritesTheFinalStepAgainstTheSweep) {
   EXPECT_NE(csv.find("\n0.3,as-is,drpgo,"), std::string::npos) << csv;
   EXPECT_NE(csv.find(",1.000,1.000\n"), std::string::npos) << csv;  // drpgo@gnc at 0.3
   EXPECT_TRUE(std::filesystem::exists(tmp / "o" / "final.png"));
+  EXPECT_TRUE(std::filesystem::exists(tmp / "o" / "final-drpgo.png"));
+  EXPECT_TRUE(std::filesystem::exists(tmp / "o" / "rejection-drpgo.png"));  // drpgo@gnc rejects at 0.3
   EXPECT_NE(test::ReadText(tmp / "o" / "summary.md").find("| drpgo@gnc | "), std::string::npos);
 }
 
@@ -109,8 +113,43 @@ TEST(SweepTable, BreakdownIsTheFirstValueAboveTwiceTheFirstError) {
   const std::string md = FinalMarkdown({pt("0", 1.0), pt("0.5", 3.0)}, "outlier_fraction");
   EXPECT_NE(md.find("| x | 0.5 |"), std::string::npos) << md;
   const auto series = FinalSeries({pt("0", 1.0), pt("0.5", 3.0)}, true);
-  ASSERT_EQ(series.size(), 3u);
+  ASSERT_EQ(series.size(), 1u);
   EXPECT_EQ(series[0].x, (std::vector<double>{0, 0.5}));
+  EXPECT_EQ(series[0].lo.size(), 2u);  // the interval as the curve's band
+}
+
+// Grouped by base estimator: dr dashed in each group (and in none of its own), a curve's band its
+// interval, precision and recall in the curve's colour, NaN where rejection.csv has no ratio, the
+// cap twice dr's largest error; a curve that rejects nothing (plain rpgo: no precision, recall 0)
+// is not in the rejection figure, and a group where nothing rejects has none.
+TEST(SweepTable, FiguresGroupEachBaseEstimatorWithDeadReckoning) {
+  auto pt = [](std::string v, std::string e, double rms, std::string precision = "", std::string recall = "") {
+    return FinalPoint{v, "as-is", e, rms, rms - 0.1, rms + 0.1, "", "", precision, recall};
+  };
+  const auto figures = FinalFigures({pt("0", "dr", 2), pt("0", "rpgo", 1), pt("0", "rpgo@gnc", 1), pt("0", "epgo", 1),
+                                     pt("0.5", "dr", 3), pt("0.5", "rpgo", 5, "", "0"), pt("0.5", "rpgo@gnc", 1.2, "0.9", "0.8"),
+                                     pt("0.5", "epgo", 2)},
+                                    "dr");
+  ASSERT_EQ(figures.size(), 2u);
+  const FinalFigure& rpgo = figures[0];
+  EXPECT_EQ(rpgo.base, "rpgo");
+  EXPECT_DOUBLE_EQ(rpgo.y_cap, 6.0);
+  ASSERT_EQ(rpgo.rms.size(), 3u);
+  EXPECT_EQ(rpgo.rms[0].label, "dr");
+  EXPECT_EQ(rpgo.rms[0].style, LineStyle::kDashed);
+  EXPECT_TRUE(rpgo.rms[0].lo.empty());
+  EXPECT_EQ(rpgo.rms[2].label, "rpgo@gnc");
+  EXPECT_EQ(rpgo.rms[2].hi, (std::vector<double>{1.1, 1.3}));
+  ASSERT_EQ(rpgo.rejection.size(), 2u);
+  EXPECT_EQ(rpgo.rejection[0].label, "rpgo@gnc precision");
+  EXPECT_TRUE(std::isnan(rpgo.rejection[0].y[0]));
+  EXPECT_DOUBLE_EQ(rpgo.rejection[0].y[1], 0.9);
+  EXPECT_DOUBLE_EQ(rpgo.rejection[1].y[1], 0.8);
+  EXPECT_EQ(rpgo.rejection[1].style, LineStyle::kDashed);
+  EXPECT_EQ(rpgo.rejection[0].colour, rpgo.rms[2].colour);
+  EXPECT_NE(rpgo.rms[1].colour, rpgo.rms[2].colour);
+  EXPECT_EQ(figures[1].base, "epgo");
+  EXPECT_TRUE(figures[1].rejection.empty());
 }
 
 // The share of the gap by hand: from = 2.0 m, the best of `to` 1.0 m (c2 beats c1), so X = 1.5 m
