@@ -143,6 +143,8 @@ PlotArea LayoutPlot(const std::vector<PlotSeries>& series, const PlotOptions& o)
   a.y = kTop;
   a.width = std::max(10, o.width - kLeft - kRight - LegendWidth(series, o.width));
   a.height = std::max(10, o.height - kTop - kBottom);
+  const auto rows = std::count_if(series.begin(), series.end(), [](const PlotSeries& s) { return !s.label.empty(); });
+  if (rows > 1) a.legend_pitch = std::clamp(static_cast<int>((o.height - 6 - (a.y + 12)) / (rows - 1)), 8, 22);
   if (!o.equal_axes) {
     if (o.y_cap > 0) ymax = std::min(ymax, o.y_cap);
     const std::vector<double> xt = NiceTicks(xmin, xmax), yt = NiceTicks(ymin, ymax);
@@ -280,13 +282,15 @@ bool WriteLinePlot(const std::filesystem::path& path, const std::vector<PlotSeri
   if (yy + ylab.rows <= img.rows) ylab.copyTo(img(cv::Rect(8, yy, ylab.cols, ylab.rows)));
   int ly = area.y + 12;
   const int lx = area.x + area.width + 12;
+  const int pitch = a.legend_pitch;
+  const double text_scale = kLegendScale * std::min(1.0, pitch / 22.0);
   for (std::size_t s = 0; s < series.size(); ++s) {
     if (series[s].label.empty()) continue;
     const cv::Scalar c = ColourOf(series[s], s);
     if (series[s].style == LineStyle::kDashed) DashedPolyline(img, {{lx, ly - 5}, {lx + 40, ly - 5}}, c);
     else cv::line(img, {lx, ly - 5}, {lx + 40, ly - 5}, c, 2, cv::LINE_AA);
-    cv::putText(img, series[s].label, {lx + 48, ly}, kFont, kLegendScale, ink, 1, cv::LINE_AA);
-    ly += 22;
+    cv::putText(img, series[s].label, {lx + 48, ly}, kFont, text_scale, ink, 1, cv::LINE_AA);
+    ly += pitch;
   }
   // Atomic: encode, then write through the temp-and-rename path.
   std::vector<unsigned char> png;

@@ -37,6 +37,9 @@ struct PlotOptions {
 struct PlotArea {
   int x = 0, y = 0, width = 0, height = 0;
   double xmin = 0, xmax = 1, ymin = 0, ymax = 1;  // the data range of the axes
+  // Pixels between the baselines of the legend's rows (22), fewer (at least 8, the text scaled
+  // with them) when that many rows would run past the figure's bottom.
+  int legend_pitch = 22;
 };
 PlotArea LayoutPlot(const std::vector<PlotSeries>& series, const PlotOptions& options);
 

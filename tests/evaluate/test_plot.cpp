@@ -21,6 +21,25 @@ TEST(Plot, NiceTicks) {
   EXPECT_EQ(NiceTicks(-3, 3, 6).front(), -3);
 }
 
+// A legend of more rows than fit at 22 px packs them closer, so that the last row's line is still
+// drawn inside the figure; a short legend keeps 22 px.
+TEST(Plot, ALongLegendStaysInsideTheFigure) {
+  test::TempDir tmp;
+  std::vector<PlotSeries> many;
+  for (int i = 0; i < 40; ++i) many.push_back({"curve " + std::to_string(i), {0, 1}, {1.0 * i, 1.0 * i}});
+  const PlotOptions o{"title", "x", "y", 900, 560};
+  EXPECT_EQ(LayoutPlot({many[0], many[1], many[2]}, o).legend_pitch, 22);
+  const PlotArea a = LayoutPlot(many, o);
+  EXPECT_LT(a.legend_pitch, 22);
+  const int last_y = a.y + 12 + 39 * a.legend_pitch - 5;  // the last row's line
+  ASSERT_LT(last_y, o.height);
+  WriteLinePlot(tmp / "p.png", many, o);
+  const cv::Mat img = cv::imread((tmp / "p.png").string());
+  ASSERT_FALSE(img.empty());
+  const cv::Vec3b px = img.at<cv::Vec3b>(last_y, a.x + a.width + 12 + 20);
+  EXPECT_NE(px, cv::Vec3b(255, 255, 255));
+}
+
 TEST(Plot, DrawsTheSeriesOnItsLine) {
   test::TempDir tmp;
   PlotSeries s{"y = x", {}, {}};
