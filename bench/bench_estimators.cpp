@@ -51,17 +51,19 @@ MeasurementGraph LocalGraphOf(int neighbours, std::vector<SE3>* x, std::uint64_t
 }
 
 // One local solve of G_i(k) from the priors, by Arg 1: 0 Algorithm 1 (local_solver:
-// gradient_descent), 1 Levenberg–Marquardt (levenberg_marquardt.h, with the unit-weight
-// exact-Hessian fallback), at the same ε.
+// gradient_descent), 1 Levenberg–Marquardt as drpgo runs it (levenberg_marquardt.h: unit
+// weights, so with the second-order terms and the exact-Hessian fallback), 2 the same LM on JᵀJ
+// alone (Gauss–Newton's model, before the second-order terms), all at the same ε.
 void BM_DrpgoLocalSolve(benchmark::State& state) {
   const int neighbours = static_cast<int>(state.range(0));
-  const bool lm = state.range(1) == 1;
+  const bool lm = state.range(1) >= 1;
   std::vector<std::vector<SE3>> starts(16);
   std::vector<PoseGraphCost> costs;
   for (int s = 0; s < 16; ++s) costs.push_back(BuildCost(LocalGraphOf(neighbours, &starts[s], s)).cost);
   const GradientDescentOptions options = DrpgoOptions{}.descent;
   LevenbergMarquardtOptions lmo;
   lmo.epsilon = options.epsilon;
+  lmo.second_order = state.range(1) == 1;
   long iterations = 0, solves = 0;
   for (auto _ : state) {
     const int s = static_cast<int>(solves++ % 16);
@@ -72,7 +74,7 @@ void BM_DrpgoLocalSolve(benchmark::State& state) {
   }
   state.counters["iterations"] = static_cast<double>(iterations) / static_cast<double>(solves);
 }
-BENCHMARK(BM_DrpgoLocalSolve)->ArgsProduct({{1, 2, 3, 4}, {0, 1}})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DrpgoLocalSolve)->ArgsProduct({{1, 2, 3, 4}, {0, 1, 2}})->Unit(benchmark::kMicrosecond);
 
 // EPGO's Levenberg–Marquardt (depgo) on the same G_i(k): the paper's "comparable" time.
 void BM_DepgoLocalSolve(benchmark::State& state) {

@@ -28,6 +28,7 @@ add_library(mrloc_estimate
   graph/variant.cpp
   lie/se3.cpp
   lie/so3.cpp
+  solvers/arrow_solve.cpp
   solvers/certified.cpp
   solvers/epgo_levenberg_marquardt.cpp
   solvers/gradient_descent.cpp

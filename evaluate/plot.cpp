@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -17,6 +18,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string_view>
+#include <thread>
 
 #include "datasets/io/csv.h"
 #include "estimate/common/temporary.h"
@@ -318,6 +320,30 @@ bool WriteLinePlot(const std::filesystem::path& path, const std::vector<PlotSeri
   tsvg.Commit();
   tpdf.Commit();
   return true;
+}
+
+int WriteLinePlots(const std::vector<LinePlot>& plots, int jobs) {
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t threads = std::min<std::size_t>(plots.size(), jobs > 0 ? static_cast<std::size_t>(jobs) : cores);
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> vector{0};
+  std::vector<std::exception_ptr> errors(plots.size());
+  auto work = [&] {
+    for (std::size_t i; (i = next++) < plots.size();) {
+      try {
+        if (WriteLinePlot(plots[i].path, plots[i].series, plots[i].options)) ++vector;
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+  return vector.load();
 }
 
 }  // namespace mrloc

@@ -50,6 +50,19 @@ PlotArea LayoutPlot(const std::vector<PlotSeries>& series, const PlotOptions& op
 bool WriteLinePlot(const std::filesystem::path& path, const std::vector<PlotSeries>& series,
                    const PlotOptions& options);
 
+// One figure for WriteLinePlots.
+struct LinePlot {
+  std::filesystem::path path;  // the .png
+  std::vector<PlotSeries> series;
+  PlotOptions options;
+};
+
+// WriteLinePlot of every figure, `jobs` at a time (0: one per core): a figure's time is mostly
+// its gnuplot process, so figures drawn side by side take the time of one on each core. Returns
+// how many got their vector figures. The first exception any figure threw is rethrown once all
+// have finished.
+int WriteLinePlots(const std::vector<LinePlot>& plots, int jobs);
+
 // "Nice" tick values covering [lo, hi]: steps of 1, 2 or 5 × 10^n, about `target` of them.
 std::vector<double> NiceTicks(double lo, double hi, int target = 6);
 

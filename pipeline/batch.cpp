@@ -312,17 +312,26 @@ BatchReport RunBatch(const BatchRequest& original, const CommandIo& io_in) {
   BatchReport report;
   report.trials = static_cast<int>(request.trials.size());
   report.failures = process_failures;
-  std::vector<std::string> trial_fingerprints;
-  for (const fs::path& t : request.trials) trial_fingerprints.push_back(TrialFingerprint(t));
+  // Every trial's files are read and hashed, and every run's key compared, in the worker pool:
+  // serial, this was a tenth of a Fig. 5 study on 2 cores (docs/performance.md).
+  std::vector<std::string> trial_fingerprints(request.trials.size());
+  ParallelFor(static_cast<long>(request.trials.size()), request.jobs, OnError::kStop,
+              [&](long t, int) { trial_fingerprints[t] = TrialFingerprint(request.trials[t]); });
+  std::vector<std::string> run_keys(runs.size());
+  std::vector<char> already(runs.size(), 0);
+  ParallelFor(static_cast<long>(runs.size()), request.jobs, OnError::kStop, [&](long i, int) {
+    const Run& r = runs[i];
+    run_keys[i] = RunKey(trial_fingerprints[r.trial], r.variant, options_of.at(r.estimator));
+    already[i] = RunDone(request, r, run_keys[i]);
+  });
   std::vector<const Run*> todo;
   std::vector<std::string> keys;
-  for (const Run& r : runs) {
-    std::string key = RunKey(trial_fingerprints[r.trial], r.variant, options_of[r.estimator]);
-    if (RunDone(request, r, key)) {
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    if (already[i]) {
       ++report.skipped;
     } else {
-      todo.push_back(&r);
-      keys.push_back(std::move(key));
+      todo.push_back(&runs[i]);
+      keys.push_back(std::move(run_keys[i]));
     }
   }
 

@@ -41,6 +41,7 @@ std::map<int, double> BatchCrlb(const BatchRequest& request, const std::string& 
 
 void WriteBiasStdPlots(const BatchRequest& request, const std::vector<GroupStatistics>& groups,
                        const std::map<int, double>& crlb) {
+  std::vector<LinePlot> plots;
   for (const std::string metric : {"bias", "std", "rms"}) {
     std::vector<PlotSeries> series;
     bool drawn_dr = false;
@@ -77,8 +78,9 @@ void WriteBiasStdPlots(const BatchRequest& request, const std::vector<GroupStati
     po.title = metric + " of robot " + std::to_string(request.table_robot) + "'s position error, " +
                std::to_string(request.trials.size()) + " trials";
     po.y_label = metric + " (m)";
-    WriteLinePlot(request.out / (metric + ".png"), series, po);
+    plots.push_back({request.out / (metric + ".png"), std::move(series), po});
   }
+  WriteLinePlots(plots, request.jobs);
 }
 
 }  // namespace mrloc

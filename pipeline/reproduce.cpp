@@ -108,9 +108,11 @@ std::optional<PlotSeries> ReadBatchCrlb(const fs::path& path) {
 
 std::string Cell(double v) { return std::isfinite(v) ? FormatDouble(v) : ""; }
 
-// The final step against the sweep (sweep_table.h): final.csv, final.png and the Markdown, with
-// each value's rejection totals from its batch's rejection.csv.
-std::string FinalView(const StudyOptions& study, const fs::path& out, const std::vector<SummaryRow>& all, int last_step) {
+// The final step against the sweep (sweep_table.h): writes final.csv and returns the Markdown,
+// with each value's rejection totals from its batch's rejection.csv; its figures (final.png,
+// final-BASE.png, rejection-BASE.png) go to *plots.
+std::string FinalView(const StudyOptions& study, const fs::path& out, const std::vector<SummaryRow>& all, int last_step,
+                      std::vector<LinePlot>* plots) {
   std::map<std::tuple<std::string, std::string, std::string>, RejectionCells> rejection;
   for (const std::string& value : study.values) {
     const fs::path path = out / (study.sweep + "=" + value) / "batch" / "rejection.csv";
@@ -140,17 +142,17 @@ std::string FinalView(const StudyOptions& study, const fs::path& out, const std:
   const std::string at = ", final step k = " + std::to_string(last_step);
   const auto series = FinalSeries(points, false);
   if (!series.empty())
-    WriteLinePlot(out / "final.png", series, {study.title + at, study.sweep, "RMS position error [m]", 900, 560, false, y_cap});
+    plots->push_back({out / "final.png", series, {study.title + at, study.sweep, "RMS position error [m]", 900, 560, false, y_cap}});
   std::string figures;
   for (const FinalFigure& f : by_base) {
-    WriteLinePlot(out / ("final-" + f.base + ".png"), f.rms,
-                  {study.title + " - " + f.base + at, study.sweep, "RMS position error [m], 95% interval", 900, 560,
-                   false, f.y_cap});
+    plots->push_back({out / ("final-" + f.base + ".png"), f.rms,
+                      {study.title + " - " + f.base + at, study.sweep, "RMS position error [m], 95% interval", 900, 560,
+                       false, f.y_cap}});
     figures += ", final-" + f.base + ".png";
     if (f.rejection.empty()) continue;
-    WriteLinePlot(out / ("rejection-" + f.base + ".png"), f.rejection,
-                  {study.title + " - " + f.base + ", rejected rows", study.sweep, "precision (solid), recall (dashed)",
-                   900, 560});
+    plots->push_back({out / ("rejection-" + f.base + ".png"), f.rejection,
+                      {study.title + " - " + f.base + ", rejected rows", study.sweep, "precision (solid), recall (dashed)",
+                       900, 560}});
     figures += ", rejection-" + f.base + ".png";
   }
   std::string md = "### The final step k = " + std::to_string(last_step) + " against " + study.sweep +
@@ -307,6 +309,7 @@ ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& i
       {"rms", {2, "RMS position error [m]"}},
       {"rot_rms", {3, "RMS orientation error [rad]"}}};
   const std::string who = study.robot == 0 ? std::string("every robot") : "robot " + std::to_string(study.robot);
+  std::vector<LinePlot> plots;  // drawn side by side below (WriteLinePlots)
   for (const std::string& m : study.metrics) {
     std::vector<PlotSeries> series;
     for (const auto& label : order) {
@@ -317,9 +320,9 @@ ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& i
       series.push_back(std::move(ps));
     }
     if (m == "std") series.insert(series.end(), crlb.begin(), crlb.end());
-    WriteLinePlot(report.out / (m + ".png"), series,
-                  {study.title + " - " + who + ", " + std::to_string(study.trials) + " trials",
-                   "step k", metric.at(m).second, 900, 560});
+    plots.push_back({report.out / (m + ".png"), std::move(series),
+                     {study.title + " - " + who + ", " + std::to_string(study.trials) + " trials", "step k",
+                      metric.at(m).second, 900, 560}});
   }
 
   // Table.
@@ -350,7 +353,8 @@ ReproduceReport RunReproduce(const ReproduceRequest& request, const CommandIo& i
     }
     md += buf;
   }
-  if (!study.sweep.empty()) md += "\n" + FinalView(study, report.out, all, last_step);
+  if (!study.sweep.empty()) md += "\n" + FinalView(study, report.out, all, last_step, &plots);
+  WriteLinePlots(plots, jobs);
   report.markdown = md;
   WriteFileAtomic(report.out / "summary.md", md);
 

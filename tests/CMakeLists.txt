@@ -27,7 +27,7 @@ mrloc_test(test_estimate LIBS mrloc::estimate mrloc::datasets mrloc::evaluate
            estimate/test_incremental_chain.cpp estimate/test_robust.cpp
            estimate/test_robust_epgo.cpp estimate/test_pcm.cpp
            estimate/test_ci_ekf.cpp estimate/test_sci_ekf.cpp estimate/test_cc_ekf.cpp estimate/test_drpgo_cov.cpp
-           estimate/test_chordal.cpp estimate/test_certified.cpp)
+           estimate/test_chordal.cpp estimate/test_certified.cpp estimate/test_arrow_solve.cpp)
 mrloc_test(test_datasets LIBS mrloc::datasets opencv_imgproc opencv_calib3d
            SOURCES datasets/test_measurement_io.cpp datasets/test_sim.cpp datasets/test_vmf.cpp
            datasets/test_renderer.cpp datasets/test_odometry.cpp datasets/test_mrclam.cpp

@@ -142,6 +142,7 @@ SolveSummary SolveLocalGraph(const LocalGraph& g, const LocalGraphOptions& optio
   LevenbergMarquardtOptions lmo;
   lmo.epsilon = options.descent.epsilon;
   lmo.exact_hessian_fallback = options.weighting == Weighting::kUnit;  // levenberg_marquardt.h
+  lmo.second_order = options.weighting == Weighting::kUnit;         // as the fallback: whitened residuals are O(1)
   auto solve = [&](const PoseGraphCost& c, std::vector<SE3>* xx, int max_iterations = 0) {
     LevenbergMarquardtOptions capped_lm = lmo;
     auto gd = options.descent;

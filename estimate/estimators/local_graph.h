@@ -40,7 +40,7 @@ struct LocalGraphOptions {
   Weighting weighting = Weighting::kUnit;
   // paper: eq. (4); angle: the tangent-plane angle (unit weighting only, as for rpgo)
   BearingResidual bearing_residual = BearingResidual::kPaper;
-  // levenberg_marquardt (auto): the same minimizer as Algorithm 1 at the same ε, 5–35× faster
+  // levenberg_marquardt (auto): the same minimizer as Algorithm 1 at the same ε, 10–70× faster
   // (docs/estimators.md); gradient_descent: Algorithm 1 itself, as printed in the paper
   LocalSolver local_solver = LocalSolver::kLevenbergMarquardt;
   // m and rad per axis: covariance weighting's initial-pose covariance where initial.csv has none

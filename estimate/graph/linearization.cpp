@@ -47,6 +47,63 @@ void ExactEdgeHessian(const CostEdge& e, const SE3& x_u, const SE3& x_v, Mat66* 
   *Hvu = H.bottomLeftCorner<6, 6>();
 }
 
+void AddSecondOrderTerms(const CostEdge& e, const SE3& x_u, const SE3& x_v, const EdgeResidual& res, Mat66* Huu,
+                         Mat66* Hvv, Mat66* Hvu) {
+  if (e.whiten.size() > 0 || (e.bearing == BearingResidual::kAngle && std::holds_alternative<BearingMeasurement>(e.z)))
+    return;
+  const bool free_u = e.u != kGroundedIndex;  // the position and rotation terms all involve u
+  const SE3& T_u = free_u ? x_u : e.fixed;
+  const SE3& T_v = e.v == kGroundedIndex ? e.fixed : x_v;
+  const Mat3 R_u = T_u.rotation().matrix();
+  const Vec3 delta = T_v.translation() - T_u.translation();
+  // y = Exp(φ_u)ᵀR_uᵀ(t_v + ρ_v − t_u − ρ_u) = y0 + d − φ_u×y0 − φ_u×d + ½φ_u×(φ_u×y0) + O(3),
+  // d = R_uᵀ(ρ_v − ρ_u): wᵀ(second order) = φ_uᵀ[w]×d + ½φ_uᵀAφ_u, A = ½(w y0ᵀ + y0 wᵀ) − (wᵀy0)I.
+  auto position_terms = [&](const Vec3& w) {
+    const Vec3 y0 = R_u.transpose() * delta;
+    const Mat3 A = 0.5 * (w * y0.transpose() + y0 * w.transpose()) - w.dot(y0) * Mat3::Identity();
+    const Mat3 M = SO3::Hat(w) * R_u.transpose();  // ∂²/∂φ_u∂ρ_v; −M for ρ_u
+    Huu->block<3, 3>(3, 3) += A;
+    Huu->block<3, 3>(3, 0) -= M;
+    Huu->block<3, 3>(0, 3) -= M.transpose();
+    Hvu->block<3, 3>(0, 3) += M.transpose();
+  };
+  // r_R = Log(R̂ᵀ Exp(−φ_u) R_uᵀR_v Exp(φ_v)) = r0 + Jr⁻¹(r0)(b − a − ½a×b) + O(‖r0‖‖·‖²),
+  // a = R_uvᵀφ_u, b = φ_v (BCH); Jr⁻¹(r0)ᵀr0 = r0, so r0ᵀ(−½a×b) = ½φ_uᵀ R_uv [r0]× φ_v.
+  auto rotation_terms = [&](const Vec3& r0) {
+    const Mat3 R_uv = R_u.transpose() * T_v.rotation().matrix();
+    Hvu->block<3, 3>(3, 3) += (0.5 * R_uv * SO3::Hat(r0)).transpose();
+  };
+  // w·‖t_v − t_u‖ has Hessian w(I − uuᵀ)/n in Δ = t_v − t_u: + on ρ_u² and ρ_v², − on ρ_vρ_u.
+  auto norm_terms = [&](double w) {
+    const double n = delta.norm();
+    if (n == 0) return;
+    const Vec3 u = delta / n;
+    const Mat3 N = w * (Mat3::Identity() - u * u.transpose()) / n;
+    Huu->block<3, 3>(0, 0) += N;
+    Hvv->block<3, 3>(0, 0) += N;
+    Hvu->block<3, 3>(0, 0) -= N;
+  };
+  std::visit(
+      [&](const auto& z) {
+        using Z = std::decay_t<decltype(z)>;
+        if constexpr (std::is_same_v<Z, PoseMeasurement>) {
+          if (!free_u) return;
+          position_terms(res.r.head<3>());
+          rotation_terms(res.r.segment<3>(3));
+        } else if constexpr (std::is_same_v<Z, OrientationMeasurement>) {
+          if (free_u) rotation_terms(res.r.head<3>());
+        } else if constexpr (std::is_same_v<Z, PositionMeasurement>) {
+          if (free_u) position_terms(res.r.head<3>());
+        } else if constexpr (std::is_same_v<Z, BearingMeasurement>) {  // y − τ̂‖Δ‖
+          if (free_u) position_terms(res.r.head<3>());
+          norm_terms(-z.tau_ij.dot(res.r.head<3>()));
+        } else {  // ‖Δ‖ − d
+          norm_terms(res.r[0]);
+        }
+      },
+      e.z);
+}
+
 std::vector<Mat6> MarginalCovariances(const PoseGraphCost& cost, const std::vector<SE3>& x,
                                       const std::vector<int>& vars) {
   NormalEquations ne(cost);

@@ -24,6 +24,14 @@ namespace mrloc {
 void ExactEdgeHessian(const CostEdge& e, const SE3& x_u, const SE3& x_v, Mat66* Huu, Mat66* Hvv,
                       Mat66* Hvu);
 
+// Adds Σ_k r_k ∇²r_k of an unweighted edge (the part of its Hessian that JᵀJ leaves out), in the
+// same local coordinates, to Huu, Hvv and Hvu, given res = EvaluateEdge at (x_u, x_v). Exact for
+// position, distance and the paper's bearing residuals; for rotation residuals r_R it keeps the
+// cross term ½ R_uv [r_R]× of ∂²/∂φ_u∂φ_v and leaves out O(‖r_R‖²) (docs/estimators.md). Whitened
+// and angle-bearing edges add nothing. Checked against ExactEdgeHessian (test_linearization.cpp).
+void AddSecondOrderTerms(const CostEdge& e, const SE3& x_u, const SE3& x_v, const EdgeResidual& res, Mat66* Huu,
+                         Mat66* Hvv, Mat66* Hvu);
+
 // The covariance of ξ in x·Exp(ξ), ξ = [ρ; φ], from that of the cost's local coordinates
 // δ = [δ_t; δ_R] at x (δ_t = Rρ, δ_R = φ), symmetrized.
 Mat6 XiCovariance(const SE3& x, const Mat6& P_delta);
@@ -93,7 +101,9 @@ class NormalEquations {
   // Fills H and g at x; returns the cost. rounding() then bounds its rounding error (cost.h).
   // With `exact`, H is the Hessian of the pullback f∘Retract_x at 0 instead of JᵀJ: each edge's
   // 12×12 block comes from central differences of its analytic gradient (ExactEdgeHessian).
-  double Build(const std::vector<SE3>& x, bool exact = false) {
+  // With `second_order` (and not `exact`), H = JᵀJ + AddSecondOrderTerms: nearly the exact
+  // Hessian of unweighted edges, at the cost of a few 3×3 products per edge.
+  double Build(const std::vector<SE3>& x, bool exact = false, bool second_order = false) {
     double noise = 0, grad_noise = 0;
     if (dense_) {
       H_dense_.setZero();
@@ -129,6 +139,12 @@ class NormalEquations {
         if (free_v) Hvv.noalias() = Jv.transpose() * Jv;
         if (free_u) Huu.noalias() = Ju.transpose() * Ju;
         if (free_u && free_v) Hvu.noalias() = Jv.transpose() * Ju;
+        if (second_order) {
+          if (!free_u) Huu.setZero();
+          if (!free_v) Hvv.setZero();
+          if (!free_u || !free_v) Hvu.setZero();
+          AddSecondOrderTerms(e, x_u, x_v, res, &Huu, &Hvv, &Hvu);
+        }
       }
       if (dense_) {
         if (free_v) H_dense_.block<6, 6>(6 * e.v, 6 * e.v) += Hvv;

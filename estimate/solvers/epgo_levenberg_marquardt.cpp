@@ -8,6 +8,7 @@
 #include "estimate/common/check.h"
 #include "estimate/common/error.h"
 #include "estimate/graph/noise.h"
+#include "estimate/solvers/arrow_solve.h"
 #include "estimate/solvers/levenberg_marquardt.h"
 
 namespace mrloc {
@@ -22,19 +23,28 @@ void EpgoSolverOptions::Validate(const char* who) const {
 
 namespace {
 
-// JᵀJ (lower triangle) and Jᵀr at x; returns ½‖r‖².
+// JᵀJ and Jᵀr at x, returning ½‖r‖²: H's lower triangle into *H (sparse) or, for small graphs,
+// into *H_dense (dense, its upper triangle zero), whichever is given.
 double Linearize(const EpgoCost& cost, const std::vector<QuatPose>& x, Eigen::SparseMatrix<double>* H,
-                 Eigen::VectorXd* g) {
+                 Eigen::MatrixXd* H_dense, Eigen::VectorXd* g) {
   const int n = cost.num_nodes();
   std::vector<Eigen::Triplet<double>> trip;
-  trip.reserve(cost.edges().size() * 3 * 36 + 36 * static_cast<std::size_t>(n));
+  if (H) trip.reserve(cost.edges().size() * 3 * 36 + 36 * static_cast<std::size_t>(n));
+  if (H_dense) H_dense->setZero(6 * n, 6 * n);
   g->setZero(6 * n);
   auto block = [&](int a, int b, const Eigen::Matrix<double, 6, 6>& B) {  // a >= b: lower
+    if (H_dense) {
+      if (a == b) H_dense->block<6, 6>(6 * a, 6 * a).triangularView<Eigen::Lower>() += B;
+      else H_dense->block<6, 6>(6 * a, 6 * b) += B;
+      return;
+    }
     for (int c = 0; c < 6; ++c)
       for (int r = 0; r < 6; ++r)
         if (a != b || r >= c) trip.emplace_back(6 * a + r, 6 * b + c, B(r, c));
   };
-  for (int u = 0; u < n; ++u) block(u, u, Eigen::Matrix<double, 6, 6>::Zero());  // every node's pattern
+  if (H) {
+    for (int u = 0; u < n; ++u) block(u, u, Eigen::Matrix<double, 6, 6>::Zero());  // every node's pattern
+  }
   double f = 0;
   EpgoResidual res;
   for (const EpgoEdge& e : cost.edges()) {
@@ -57,8 +67,10 @@ double Linearize(const EpgoCost& cost, const std::vector<QuatPose>& x, Eigen::Sp
       else block(e.v, e.u, Jv.transpose() * Ju);
     }
   }
-  H->resize(6 * n, 6 * n);
-  H->setFromTriplets(trip.begin(), trip.end());
+  if (H) {
+    H->resize(6 * n, 6 * n);
+    H->setFromTriplets(trip.begin(), trip.end());
+  }
   return f;
 }
 
@@ -69,16 +81,25 @@ SolveSummary MinimizeEpgo(EpgoCost* cost, std::vector<QuatPose>* x, const EpgoSo
   cost->AlignSigns(*x);
   SolveSummary s;
   const int n = cost->num_nodes();
+  // A D-EPGO local graph (below 60 unknowns) is built and solved densely, as in
+  // MinimizeLevenbergMarquardt: the sparse pattern and symbolic work dominate there; a star by
+  // SolveArrow (arrow_solve.h).
+  const bool dense = 6 * n <= 6 * kArrowMaxNodes;
+  const bool star = dense && IsStar(cost->edges());
   Eigen::SparseMatrix<double> H;
+  Eigen::MatrixXd H_dense;  // lower triangle
   Eigen::VectorXd g;
-  double f = Linearize(*cost, *x, &H, &g);
+  auto linearize = [&](const std::vector<QuatPose>& at) {
+    return dense ? Linearize(*cost, at, nullptr, &H_dense, &g) : Linearize(*cost, at, &H, nullptr, &g);
+  };
+  double f = linearize(*x);
   s.initial_cost = f;
   s.termination = Termination::kMaxIterations;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt;
   bool analyzed = false;
-  const bool dense = 6 * n <= 60;  // 10 nodes: below, the sparse symbolic work dominates
   Eigen::LLT<Eigen::MatrixXd> llt;
-  Eigen::VectorXd delta;
+  Eigen::MatrixXd A_dense;
+  Eigen::VectorXd delta, diag_add;
   NielsenDamping damping{o.initial_lambda};
   std::vector<QuatPose> trial(x->size());
   int solves = 0;
@@ -90,16 +111,24 @@ SolveSummary MinimizeEpgo(EpgoCost* cost, std::vector<QuatPose>* x, const EpgoSo
     if (solves >= o.max_iterations) break;
     ++solves;
     // Damping relative to the diagonal, with a floor for directions no edge constrains.
-    Eigen::SparseMatrix<double> A = H;
-    double max_diag = 0;
-    for (int i = 0; i < A.rows(); ++i) max_diag = std::max(max_diag, A.coeff(i, i));
-    for (int i = 0; i < A.rows(); ++i) A.coeffRef(i, i) += damping.lambda * std::max(A.coeff(i, i), 1e-12 * max_diag);
     bool solved = false;
-    if (dense) {  // a D-EPGO local graph: as MinimizeLevenbergMarquardt, a dense Cholesky
-      llt.compute(Eigen::MatrixXd(A));  // reads the lower triangle
-      solved = llt.info() == Eigen::Success;
-      if (solved) delta = llt.solve(-g);
+    if (dense) {
+      const double max_diag = H_dense.diagonal().maxCoeff();
+      diag_add = damping.lambda * H_dense.diagonal().cwiseMax(1e-12 * max_diag);
+      if (star) {
+        solved = SolveArrow(H_dense, diag_add, g, &delta);
+      } else {
+        A_dense = H_dense;
+        A_dense.diagonal() += diag_add;
+        llt.compute(A_dense);  // reads the lower triangle
+        solved = llt.info() == Eigen::Success;
+        if (solved) delta = llt.solve(-g);
+      }
     } else {
+      Eigen::SparseMatrix<double> A = H;
+      double max_diag = 0;
+      for (int i = 0; i < A.rows(); ++i) max_diag = std::max(max_diag, A.coeff(i, i));
+      for (int i = 0; i < A.rows(); ++i) A.coeffRef(i, i) += damping.lambda * std::max(A.coeff(i, i), 1e-12 * max_diag);
       if (!analyzed) {
         ldlt.analyzePattern(A);
         analyzed = true;
@@ -113,7 +142,8 @@ SolveSummary MinimizeEpgo(EpgoCost* cost, std::vector<QuatPose>* x, const EpgoSo
     if (solved) {
       for (int u = 0; u < n; ++u) trial[u] = Plus((*x)[u], delta.segment<6>(6 * u));
       f_new = cost->Cost(trial);
-      const Eigen::VectorXd Hd = H.selfadjointView<Eigen::Lower>() * delta;
+      const Eigen::VectorXd Hd =
+          dense ? Eigen::VectorXd(H_dense.selfadjointView<Eigen::Lower>() * delta) : Eigen::VectorXd(H.selfadjointView<Eigen::Lower>() * delta);
       const double predicted = -(g.dot(delta) + 0.5 * delta.dot(Hd));
       if (f_new < f && predicted > 0) {
         accepted = true;
@@ -123,7 +153,7 @@ SolveSummary MinimizeEpgo(EpgoCost* cost, std::vector<QuatPose>* x, const EpgoSo
     if (accepted) {
       x->swap(trial);
       const double decrease = f - f_new;
-      f = Linearize(*cost, *x, &H, &g);
+      f = linearize(*x);
       ++s.iterations;
       if (decrease <= o.function_tolerance * f_new) {
         s.termination = Termination::kFunctionTolerance;

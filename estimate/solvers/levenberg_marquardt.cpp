@@ -8,12 +8,13 @@
 #include "estimate/common/check.h"
 #include "estimate/common/error.h"
 #include "estimate/graph/linearization.h"
+#include "estimate/solvers/arrow_solve.h"
 #include "estimate/solvers/gradient_descent.h"
 
 namespace mrloc {
 
 namespace {
-constexpr int kDenseMaxUnknowns = 60;  // 10 nodes
+constexpr int kDenseMaxUnknowns = 6 * kArrowMaxNodes;  // 10 nodes
 }  // namespace
 
 void LevenbergMarquardtOptions::Validate() const {
@@ -30,14 +31,17 @@ SolveSummary MinimizeLevenbergMarquardt(const PoseGraphCost& cost, std::vector<S
   // The system at x and at the trial point: a Gauss–Newton trial is built once, and becomes the
   // current system if accepted (one edge evaluation per iteration instead of a cost and a build).
   // Small graphs (a D-RPGO local graph: 2–6 nodes) are solved densely: at 12–36 unknowns the sparse
-  // pattern, ordering and symbolic work cost more than the dense Cholesky itself. (A Cholesky by
-  // 6×6 blocks in minimum-degree order, which has no fill on a local graph's star, was no faster.)
+  // pattern, ordering and symbolic work cost more than the dense Cholesky itself. A star (a local
+  // graph) is solved by eliminating its leaves with 6×6 blocks (SolveArrow).
   const bool dense = 6 * n <= kDenseMaxUnknowns;
+  const bool star = dense && IsStar(cost.edges());
+  Eigen::VectorXd diag_add;  // star: λ·diag(max(H_ii, 1e-12))
   NormalEquations at_x(cost, dense ? NormalEquations::Storage::kDense : NormalEquations::Storage::kSparse);
   NormalEquations at_trial = at_x;
   NormalEquations* ne = &at_x;
   NormalEquations* next = &at_trial;
-  double f = ne->Build(*x);
+  const bool so = o.second_order;
+  double f = ne->Build(*x, false, so);
   s.initial_cost = f;
   s.termination = Termination::kMaxIterations;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt;
@@ -63,7 +67,10 @@ SolveSummary MinimizeLevenbergMarquardt(const PoseGraphCost& cost, std::vector<S
     if (solves >= o.max_iterations) break;
     ++solves;
     bool solved = false;
-    if (dense) {
+    if (star) {
+      diag_add = damping.lambda * ne->HDense().diagonal().cwiseMax(1e-12);  // as NormalEquations::Damped
+      solved = SolveArrow(ne->HDense(), diag_add, ne->g(), &delta);
+    } else if (dense) {
       Ad = ne->HDense();  // the lower triangle, which is all LLT reads
       Ad.diagonal() += damping.lambda * Ad.diagonal().cwiseMax(1e-12);  // as NormalEquations::Damped
       llt.compute(Ad);
@@ -88,10 +95,15 @@ SolveSummary MinimizeLevenbergMarquardt(const PoseGraphCost& cost, std::vector<S
         break;
       }
       // The exact Hessian is built only for an accepted point (it costs 48 gradients per edge).
-      const double f_new = exact ? cost.Cost(trial) : next->Build(trial);
-      // Decrease predicted by the Gauss–Newton model f + gᵀδ + ½δᵀHδ.
-      const Eigen::VectorXd Hd = ne->HTimes(delta);
-      const double predicted = -(ne->g().dot(delta) + 0.5 * delta.dot(Hd));
+      const double f_new = exact ? cost.Cost(trial) : next->Build(trial, false, so);
+      // Decrease predicted by the model f + gᵀδ + ½δᵀHδ; on a star, from (H + λD)δ = −g:
+      // δᵀHδ = −gᵀδ − δᵀλDδ, which saves the product H·δ.
+      double predicted = 0;
+      if (star) {
+        predicted = 0.5 * (-ne->g().dot(delta) + delta.cwiseAbs2().dot(diag_add));
+      } else {
+        predicted = -(ne->g().dot(delta) + 0.5 * delta.dot(ne->HTimes(delta)));
+      }
       f_accepted = f_new;
       if (solver_detail::WithinRounding(f, f_new, ne->rounding())) {
         // f cannot resolve this step: f − f_new ≈ −½δᵀ(g + g_new) (gradient_descent.h).

@@ -1,6 +1,7 @@
 // Riemannian Levenberg–Marquardt on (SO(3) × R³)ⁿ for the same cost and retraction as
-// Algorithm 1 (cost.h): it solves (JᵀJ + λ·diag(JᵀJ)) δ = −Jᵀr with a sparse Cholesky
-// factorization, retracts with eq. (6), and stops at the same test ‖grad f‖ ≤ ε. It reaches the
+// Algorithm 1 (cost.h): it solves (H + λ·diag(H)) δ = −Jᵀr, H = JᵀJ (with second_order, plus
+// Σ r∇²r), by a sparse Cholesky factorization (a dense one below 60 unknowns, 6×6 blocks on a
+// star), retracts with eq. (6), and stops at the same test ‖grad f‖ ≤ ε. It reaches the
 // critical points Algorithm 1 reaches, quadratically instead of linearly, which is what makes
 // centralized re-solves of G(k) practical: gradient descent needs O(κ) iterations and the
 // condition number κ of G(k) grows with the square of the chain length k.
@@ -28,6 +29,10 @@ struct LevenbergMarquardtOptions {
   // switch (each edge's Hessian by differences, 48 evaluations) only costs: weighted callers
   // turn it off. Not a config key: the caller's weighting decides it.
   bool exact_hessian_fallback = true;
+  // H = JᵀJ + Σ r∇²r to O(‖r_R‖²) (AddSecondOrderTerms, linearization.h) instead of JᵀJ, for
+  // unweighted graphs: Newton's quadratic convergence where Gauss–Newton's is linear at a rate
+  // of the residuals' size (a D-RPGO local solve: 4 iterations instead of 6–7). Not a config key.
+  bool second_order = false;
 
   void Validate() const;
   void VisitFields(FieldVisitor& v) {

@@ -1,7 +1,8 @@
 // The linearization unit (graph/linearization.h): g = Jᵀr is the gradient of the cost along the
 // retraction, H = JᵀJ is assembled from the same Jacobians as finite differences of the stacked
 // residuals give, and the exact Hessian equals second differences of the cost; on a graph with
-// edges of every type and a known-frame end on either side.
+// edges of every type and a known-frame end on either side. The second-order terms bring JᵀJ to
+// the exact Hessian: exactly for position residuals, to O(‖r_R‖²) for rotation residuals.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -109,6 +110,71 @@ TEST(Linearization, ExactHessianMatchesSecondDifferences) {
   NormalEquations gn(p.cost);
   gn.Build(p.x);
   EXPECT_GT((Full(gn.H()) - S).norm(), 1e-2 * S.norm());
+}
+
+// One edge's 12×12 Hessian [uu, uv; vu, vv]: JᵀJ, plus AddSecondOrderTerms with `second_order`,
+// or ExactEdgeHessian with `exact`. A fixed end's rows and columns are zero.
+Eigen::Matrix<double, 12, 12> EdgeHessian(const CostEdge& e, const SE3& x_u, const SE3& x_v, bool second_order,
+                                          bool exact = false) {
+  Mat66 Huu, Hvv, Hvu;
+  if (exact) {
+    ExactEdgeHessian(e, x_u, x_v, &Huu, &Hvv, &Hvu);
+  } else {
+    EdgeResidual res;
+    EvaluateEdge(e, x_u, x_v, true, &res);
+    res.r.tail(6 - res.dim).setZero();
+    Huu = res.J_u.transpose() * res.J_u;
+    Hvv = res.J_v.transpose() * res.J_v;
+    Hvu = res.J_v.transpose() * res.J_u;
+    if (second_order) AddSecondOrderTerms(e, x_u, x_v, res, &Huu, &Hvv, &Hvu);
+  }
+  Eigen::Matrix<double, 12, 12> H;
+  H << Huu, Hvu.transpose(), Hvu, Hvv;
+  if (e.u == kGroundedIndex) H.topRows<6>().setZero(), H.leftCols<6>().setZero();
+  if (e.v == kGroundedIndex) H.bottomRows<6>().setZero(), H.rightCols<6>().setZero();
+  return H;
+}
+
+// Position, distance and the paper's bearing residuals: JᵀJ + Σ r∇²r is the exact Hessian, at
+// the large residuals of random poses, with either end fixed or both free.
+TEST(Linearization, SecondOrderTermsGiveTheExactHessianOfPositionResiduals) {
+  const Problem p = MakeProblem();
+  int checked = 0;
+  for (const CostEdge& e : p.cost.edges()) {
+    if (std::holds_alternative<PoseMeasurement>(e.z) || std::holds_alternative<OrientationMeasurement>(e.z)) continue;
+    const SE3& x_u = ValueU(e, p.x);
+    const SE3& x_v = ValueV(e, p.x);
+    const auto exact = EdgeHessian(e, x_u, x_v, false, true);
+    EXPECT_LT((EdgeHessian(e, x_u, x_v, true) - exact).norm(), 1e-7 * exact.norm()) << "edge " << e.u << "-" << e.v;
+    // Gauss–Newton alone is far from it here (the test can fail).
+    EXPECT_GT((EdgeHessian(e, x_u, x_v, false) - exact).norm(), 1e-3 * exact.norm());
+    ++checked;
+  }
+  EXPECT_EQ(checked, 5);
+}
+
+// Pose and orientation residuals: the error left is O(‖r_R‖²), Gauss–Newton's O(‖r_R‖ + ‖r_t‖).
+// Measurements s away from the truth, s = 0.1 and 0.01: the second-order error falls ~100×.
+TEST(Linearization, SecondOrderTermsLeaveAnErrorQuadraticInTheRotationResidual) {
+  std::mt19937_64 rng(5);
+  for (int trial = 0; trial < 3; ++trial) {
+    const SE3 x_u = RandPose(rng), x_v = RandPose(rng);
+    const Vec6 dir = (Vec6() << 1, -2, 0.5, 0.7, -0.3, 1.1).finished().normalized();
+    for (const bool pose : {true, false}) {
+      double err[2], gn_err[2];
+      for (int i = 0; i < 2; ++i) {
+        const double s = i == 0 ? 0.1 : 0.01;
+        const SE3 T_uv = Retract(x_u.Inverse() * x_v, s * dir);
+        CostEdge e = pose ? CostEdge{0, 1, PoseMeasurement{T_uv}} : CostEdge{0, 1, OrientationMeasurement{T_uv.rotation()}};
+        const auto exact = EdgeHessian(e, x_u, x_v, false, true);
+        err[i] = (EdgeHessian(e, x_u, x_v, true) - exact).norm();
+        gn_err[i] = (EdgeHessian(e, x_u, x_v, false) - exact).norm();
+      }
+      EXPECT_LT(err[1], 0.02 * err[0]) << (pose ? "pose" : "orientation") << " trial " << trial;
+      EXPECT_GT(gn_err[1], 0.05 * gn_err[0]);  // linear in s
+      EXPECT_LT(err[0], 0.1 * gn_err[0]);
+    }
+  }
 }
 
 }  // namespace

@@ -173,5 +173,38 @@ TEST(Plot, VectorFiguresComeFromTheGnuplotScript) {
   EXPECT_TRUE(WriteLinePlot(tmp / "i.png", {s, none}, o));
 }
 
+// WriteLinePlots draws figures side by side: each equals the one WriteLinePlot draws alone (the
+// PDFs, SVGs and PNGs byte for byte), for 1 and 3 jobs; a figure that cannot be written throws
+// after the others are written.
+TEST(Plot, FiguresDrawnSideBySideEqualFiguresDrawnAlone) {
+  test::TempDir tmp;
+  std::vector<LinePlot> plots;
+  for (int i = 0; i < 5; ++i) {
+    PlotSeries s{"curve " + std::to_string(i), {0, 1, 2}, {1.0 * i, 2, 3}};
+    plots.push_back({tmp / ("p" + std::to_string(i) + ".png"), {s}, {"figure " + std::to_string(i), "k", "y", 900, 560}});
+  }
+  for (const LinePlot& p : plots) {
+    std::filesystem::path alone = p.path;
+    alone.replace_filename("alone-" + p.path.filename().string());
+    ASSERT_TRUE(WriteLinePlot(alone, p.series, p.options)) << "gnuplot not found (scripts/install-deps.sh installs it)";
+  }
+  for (const int jobs : {1, 3}) {
+    EXPECT_EQ(WriteLinePlots(plots, jobs), 5);
+    for (const LinePlot& p : plots)
+      for (const char* ext : {".png", ".svg", ".pdf"}) {
+        std::filesystem::path a = p.path, b = p.path;
+        a.replace_extension(ext);
+        b.replace_filename("alone-" + p.path.filename().string());
+        b.replace_extension(ext);
+        EXPECT_EQ(test::ReadText(a), test::ReadText(b)) << a << " jobs " << jobs;
+      }
+  }
+  std::vector<LinePlot> with_bad = plots;
+  with_bad.insert(with_bad.begin() + 1, LinePlot{tmp / "alone-p0.png" / "x.png", plots[0].series, plots[0].options});  // under a file
+  for (const LinePlot& p : plots) std::filesystem::remove(p.path);
+  EXPECT_ANY_THROW(WriteLinePlots(with_bad, 2));
+  for (const LinePlot& p : plots) EXPECT_TRUE(std::filesystem::exists(p.path)) << p.path;
+}
+
 }  // namespace
 }  // namespace mrloc

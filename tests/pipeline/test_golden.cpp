@@ -111,7 +111,9 @@ TEST(GoldenSimulate, TheSameSetOnEveryCompiler) {
 
 // Issue 16 changed solvers' paths, not their minimizers: drpgo (and dr with landmarks) solve
 // each G_i(k) by Levenberg–Marquardt instead of Algorithm 1, LM builds each trial point's system
-// once, and both LMs (rpgo's, EPGO's) factor systems of up to 60 unknowns densely. Every estimate pinned before (golden/before_issue16/, the files it rewrote) is
+// once, and both LMs (rpgo's, EPGO's) factor systems of up to 60 unknowns densely; then drpgo's
+// LM adds the second-order Hessian terms and both LMs solve stars by 6×6 arrow elimination.
+// Every estimate pinned before (golden/before_issue16/, the files it rewrote) is
 // within 2e-8 m and 2e-8 rad of today's: each solve stops at ‖grad f‖ ≤ 1e-9, from either side
 // of the minimizer (measured: at most 8.2e-9 m).
 TEST(GoldenChanges, Issue16StaysWithinTheSolverTolerance) {
