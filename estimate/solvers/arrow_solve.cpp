@@ -13,8 +13,10 @@ namespace {
 // the rest of its arithmetic at this size, and Eigen's LLT<Mat6> goes through its blocked
 // triangular solvers.
 struct Ldlt6 {
-  Mat6 L = Mat6::Identity();
-  Vec6 d = Vec6::Zero(), inv_d = Vec6::Zero();
+  // Left uninitialized (SolveArrow keeps ten on its stack): Compute writes the strict lower
+  // triangle, d and inv_d, and nothing reads L's diagonal or upper triangle (unit diagonal).
+  Mat6 L;
+  Vec6 d, inv_d;
   // Factors the lower triangle of A; false if A is not positive definite (some d_j ≤ 0).
   bool Compute(const Mat6& A) {
     for (int j = 0; j < 6; ++j) {

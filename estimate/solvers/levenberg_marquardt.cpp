@@ -15,6 +15,7 @@ namespace mrloc {
 
 namespace {
 constexpr int kDenseMaxUnknowns = 6 * kArrowMaxNodes;  // 10 nodes
+constexpr double kSecondOrderStep = 1e-2;               // m and rad, the largest component of δ
 }  // namespace
 
 void LevenbergMarquardtOptions::Validate() const {
@@ -40,8 +41,12 @@ SolveSummary MinimizeLevenbergMarquardt(const PoseGraphCost& cost, std::vector<S
   NormalEquations at_trial = at_x;
   NormalEquations* ne = &at_x;
   NormalEquations* next = &at_trial;
-  const bool so = o.second_order;
-  double f = ne->Build(*x, false, so);
+  // The second-order terms (options.second_order) from the first step of at most
+  // kSecondOrderStep on: far from a minimizer Newton's model may lead to another minimizer than
+  // Gauss–Newton's and Algorithm 1's (drpgo at κ = 10, docs/estimators.md), near it both converge
+  // to the same one.
+  bool so = false;
+  double f = ne->Build(*x);
   s.initial_cost = f;
   s.termination = Termination::kMaxIterations;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt;
@@ -88,6 +93,7 @@ SolveSummary MinimizeLevenbergMarquardt(const PoseGraphCost& cost, std::vector<S
     }
     bool accepted = false;
     double f_accepted = 0;
+    bool so_trial = so;  // the trial point's system has the second-order terms
     if (solved) {
       for (int u = 0; u < n; ++u) trial[u] = Retract((*x)[u], delta.segment<6>(6 * u));
       if (solver_detail::SameValues(*x, trial)) {
@@ -95,7 +101,8 @@ SolveSummary MinimizeLevenbergMarquardt(const PoseGraphCost& cost, std::vector<S
         break;
       }
       // The exact Hessian is built only for an accepted point (it costs 48 gradients per edge).
-      const double f_new = exact ? cost.Cost(trial) : next->Build(trial, false, so);
+      so_trial = so || (o.second_order && delta.lpNorm<Eigen::Infinity>() <= kSecondOrderStep);
+      const double f_new = exact ? cost.Cost(trial) : next->Build(trial, false, so_trial);
       // Decrease predicted by the model f + gᵀδ + ½δᵀHδ; on a star, from (H + λD)δ = −g:
       // δᵀHδ = −gᵀδ − δᵀλDδ, which saves the product H·δ.
       double predicted = 0;
@@ -135,6 +142,7 @@ SolveSummary MinimizeLevenbergMarquardt(const PoseGraphCost& cost, std::vector<S
       } else {
         std::swap(ne, next);
         f = f_accepted;
+        so = so_trial;
       }
       ++s.iterations;
       slow_steps = ne->g().norm() > 0.5 * gnorm ? slow_steps + 1 : 0;

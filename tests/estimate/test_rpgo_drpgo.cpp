@@ -166,7 +166,8 @@ TEST(Drpgo, EveryLocalSolveMatchesAnIndependentRebuild) {
 
 // Issue 16: the default local solver (LM) reaches Algorithm 1's minimizer on every G_i(k), for
 // every type, on noisy simulated sets (3 seeds, 5 robots, with a second sensor on a pair) and on
-// every committed set, the MR.CLAM excerpt's landmark sightings included, both at ε = 1e-10.
+// every committed set, the MR.CLAM excerpt's landmark sightings and a κ = 10 trial included,
+// both at ε = 1e-10.
 // Each solve stops at ‖grad f‖ ≤ ε, so the two differ by about ε/λ_min(H) per solve, and the
 // chained priors carry it on.
 TEST(Drpgo, LevenbergMarquardtEqualsAlgorithm1OnEveryLocalGraph) {
@@ -183,8 +184,11 @@ TEST(Drpgo, LevenbergMarquardtEqualsAlgorithm1OnEveryLocalGraph) {
   }
   // And the committed sets: tests/data/tiny and the golden sets (the MR.CLAM excerpt's real
   // distance, bearing and position rows, with its landmark sightings).
+  // And kappa10_excerpt: a Fig. 7–8 trial at κ = 10, where Newton's model (the second-order
+  // terms) taken from the first step led robot 4's solve at k = 16 to another minimizer, 0.93 m
+  // from Algorithm 1's; LM takes them only once its steps are small (levenberg_marquardt.cpp).
   for (const std::string rel : {"tiny", "golden/sets/pose", "golden/sets/orientation", "golden/sets/position",
-                                "golden/sets/bearing", "golden/sets/distance", "golden/sets/mrclam"})
+                                "golden/sets/bearing", "golden/sets/distance", "golden/sets/mrclam", "kappa10_excerpt"})
     sets.emplace_back(rel, ReadMeasurementSet(test::TestData(rel)));
   for (const auto& [name, set] : sets) {
     DrpgoOptions gd, lm;
