@@ -24,13 +24,26 @@
 // never increases within a step, so the iteration cannot cycle. When Gauss–Newton stalls (two
 // rounds in a row that fail to halve ‖grad f‖: large residuals, where JᵀJ misses Σ rᵢ∇²rᵢ), the
 // blocks relinearized for the rest of the step use each edge's exact Hessian (linearization.h),
-// as the full solver does (levenberg_marquardt.h), and go back to JᵀJ if that makes a block's
-// information indefinite. (Exact Hessians for the large-residual edges only, above 1e-3, took
-// more rounds on MR.CLAM and were slower.)
+// as the full solver does (levenberg_marquardt.h). (Exact Hessians for the large-residual edges
+// only, above 1e-3, took more rounds on MR.CLAM and were slower; AddSecondOrderTerms, which
+// leaves out O(‖r_R‖²), was 4× faster there but missed the negative curvature of saddle points
+// and stopped at them.)
+// Levenberg–Marquardt damping, as the full solver's, where Gauss–Newton alone fails on real runs
+// (MR.CLAM's unit-weighted bearings and distances, whose G(k) is not convex):
+// - a step that had to be backtracked raises λ (A_t += λ·diag(A_t) on the blocks re-eliminated
+//   next), a full step lowers it, down to 0;
+// - exact Hessians that make a block indefinite go back to JᵀJ the first time in a step; the
+//   next time (negative curvature again: a saddle point nearby) they are damped until positive
+//   definite, up to λ = 1, before they go back to JᵀJ; the damped step from there is then
+//   extended, α = 2, 4, …, while f falls, which leaves the saddle point in a few rounds instead
+//   of dozens;
+// - steps below β that were damped do not stop the step: it is solved again undamped, with
+//   JᵀJ, and no damped factor is left when AddStep returns.
 #pragma once
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -69,6 +82,10 @@ struct IncrementalStats {
   long relinearized = 0;  // blocks relinearized
   long backtracks = 0;    // Gauss–Newton steps that raised f and were backtracked
   long exact_rounds = 0;  // rounds relinearized with exact Hessians
+  long reverted = 0;      // eliminations that failed with exact Hessians and went back to JᵀJ
+  long damped_eliminations = 0;  // eliminations retried with a larger λ (indefinite exact Hessians)
+  long damped_rounds = 0;   // rounds after which λ was raised (a backtracked step)
+  long extrapolations = 0;  // steps extended past a saddle point (α > 1)
   int oldest_relinearized = -1;  // the oldest block relinearized (-1: none)
 };
 
@@ -145,7 +162,11 @@ class IncrementalChain {
   void Linearize(int t, bool own = true);
   // Blocks from..newest; false if a block's A_t is not positive definite.
   bool Eliminate(int from);
-  // Eliminate(from); on failure, exactly linearized blocks go back to JᵀJ and it is retried.
+  // Relinearizes the exactly linearized blocks with JᵀJ; returns the block to eliminate from
+  // (steps() if there were none).
+  int RevertExact();
+  // Eliminate(from); on failure it is retried with λ raised, up to kMaxExactLambda (not the first
+  // time in a step), then with the exactly linearized blocks back at JᵀJ.
   void EliminateOrFallBack(int from);
   // Solves the newest block, then older ones: every block ≥ from, and below it while the
   // successor's step moved by more than `wildfire`. Returns the oldest block solved; each
@@ -154,8 +175,15 @@ class IncrementalChain {
   void SetX(Block& b) const;      // x = θ ⊕ δ
   void UpdateSums(int t);         // block t's Sums at the estimate
 
+  static constexpr int kNoneDamped = std::numeric_limits<int>::max();
+  static constexpr double kInitialLambda = 1e-4, kMaxLambda = 1e8;  // relative to diag(A_t)
+  static constexpr double kMaxExactLambda = 1;  // the largest λ tried before exact Hessians go back to JᵀJ
   int r_ = 0;
   int d_ = 0;  // 6r
+  static constexpr int kMaxExtrapolations = 20;  // α up to 2^20 along a step past a saddle point
+  double lambda_ = 0;                // damping of the blocks eliminated next
+  bool indefinite_ = false;          // the last EliminateOrFallBack had to damp exact Hessians
+  int damped_from_ = kNoneDamped;    // the oldest block whose factor is damped
   std::vector<Block> blocks_;
   Eigen::MatrixXd newest_information_;
   SumTree sums_;

@@ -36,7 +36,7 @@ SolveSummary MinimizeLevenbergMarquardt(const PoseGraphCost& cost, std::vector<S
   // graph) is solved by eliminating its leaves with 6×6 blocks (SolveArrow).
   const bool dense = 6 * n <= kDenseMaxUnknowns;
   const bool star = dense && IsStar(cost.edges());
-  Eigen::VectorXd diag_add;  // star: λ·diag(max(H_ii, 1e-12))
+  Eigen::VectorXd diag_add;  // dense: λ·diag(max(H_ii, 1e-12))
   NormalEquations at_x(cost, dense ? NormalEquations::Storage::kDense : NormalEquations::Storage::kSparse);
   NormalEquations at_trial = at_x;
   NormalEquations* ne = &at_x;
@@ -72,12 +72,12 @@ SolveSummary MinimizeLevenbergMarquardt(const PoseGraphCost& cost, std::vector<S
     if (solves >= o.max_iterations) break;
     ++solves;
     bool solved = false;
+    if (dense) diag_add = damping.lambda * ne->HDense().diagonal().cwiseMax(1e-12);  // as NormalEquations::Damped
     if (star) {
-      diag_add = damping.lambda * ne->HDense().diagonal().cwiseMax(1e-12);  // as NormalEquations::Damped
       solved = SolveArrow(ne->HDense(), diag_add, ne->g(), &delta);
     } else if (dense) {
       Ad = ne->HDense();  // the lower triangle, which is all LLT reads
-      Ad.diagonal() += damping.lambda * Ad.diagonal().cwiseMax(1e-12);  // as NormalEquations::Damped
+      Ad.diagonal() += diag_add;
       llt.compute(Ad);
       solved = llt.info() == Eigen::Success;  // an indefinite exact Hessian fails: more damping
       if (solved) delta = llt.solve(-ne->g());

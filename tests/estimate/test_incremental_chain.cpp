@@ -1,8 +1,13 @@
 // rpgo's `solver: incremental` (solvers/incremental_chain.h, issue 16): the same estimate as the
 // full Levenberg–Marquardt re-solve of G(k) at every step, on every type and committed set; the
 // gradient and cost it keeps per block equal those of the whole graph evaluated from scratch; the
-// newest block's covariance equals H⁻¹'s; noise-free sets recovered exactly; bad edges refused.
+// newest block's covariance equals H⁻¹'s; noise-free sets recovered exactly; bad edges refused;
+// on 100 steps of MR.CLAM Dataset 7, where G(k) is not convex, it converges at every step to a
+// cost no higher than LM's.
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
 #include <random>
 
 #include "common/test_util.h"
@@ -77,6 +82,41 @@ TEST(RpgoIncremental, EqualsTheFullReSolveAtEveryStep) {
         EXPECT_LT((P - rb.covariances.at(id)).norm(), 1e-6 * P.norm()) << name << " k " << id.k;
     }
   }
+}
+
+// The first 100 steps of MR.CLAM Dataset 7 (5 robots, real bearings and distances, 1,071 landmark
+// sightings gated at 0.5 rad as configs/mrclam/estimators.yaml does; tests/data/mrclam7_k100).
+// With the paper's unit weights G(k) is not convex there: from k = 31 to 91 the full LM re-solve
+// stops at stationary points of higher cost than the chain's, the chain's among them saddle points
+// that Gauss–Newton converges to and the damped exact Hessians leave. The chain converges at
+// every step (before the damping, step 31 ran out of rounds), its cost is never above LM's, and
+// where the two costs agree so do the estimates.
+TEST(RpgoIncremental, ConvergesOnEveryStepOfDataset7) {
+  const MeasurementSet set = ReadMeasurementSet(test::TestData("mrclam7_k100"));
+  RpgoOptions full, inc;
+  full.epsilon = inc.epsilon = 1e-10;
+  full.landmark_gate = inc.landmark_gate = 0.5;
+  inc.solver = RpgoSolver::kIncremental;
+  Rpgo a(full), b(inc);
+  const RunResult ra = RunEstimator(a, set), rb = RunEstimator(b, set);
+  ASSERT_EQ(ra.steps.size(), 100u);
+  ASSERT_EQ(rb.steps.size(), 100u);
+  std::vector<bool> equal_cost(100, false);
+  for (std::size_t k = 0; k < rb.steps.size(); ++k) {
+    const SolveSummary &sa = ra.steps[k].solves.at(0), &sb = rb.steps[k].solves.at(0);
+    EXPECT_NE(sb.termination, Termination::kMaxIterations) << "k " << k;
+    EXPECT_NE(sb.termination, Termination::kNoProgress) << "k " << k;
+    const double tol = 1e-9 * (1 + sa.final_cost);
+    EXPECT_LE(sb.final_cost, sa.final_cost + tol) << "k " << k;
+    equal_cost[k] = std::abs(sb.final_cost - sa.final_cost) <= tol;
+  }
+  const auto equal = std::count(equal_cost.begin(), equal_cost.end(), true);
+  double worst = 0;
+  for (const auto& [id, T] : ra.estimates)
+    if (equal_cost.at(static_cast<std::size_t>(id.k))) worst = std::max(worst, Worst(T, rb.estimates.at(id)));
+  EXPECT_GE(equal, 39);
+  EXPECT_LT(worst, 1e-8);
+  std::printf("steps with LM's cost: %ld of 100, worst difference there %.2g\n", equal, worst);
 }
 
 // The cost and ‖grad f‖ the chain keeps per block (a tree of partial sums updated only where the
