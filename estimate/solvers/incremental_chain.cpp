@@ -1,3 +1,5 @@
+// One file for the chain: its elimination, back-substitution, sums and AddStep's round loop share
+// the blocks' invariants (θ, δ, factors, damping), which a split would spread over files.
 #include "estimate/solvers/incremental_chain.h"
 
 #include <algorithm>
@@ -357,7 +359,10 @@ SolveSummary IncrementalChain::AddStep(std::span<const SE3> warm, std::span<cons
       double alpha = 1;
       for (int h = 0; h < kMaxExtrapolations; ++h) {
         const Sums further = move_to(2 * alpha);
-        if (!(further.cost < total.cost - further.cost_rounding)) break;
+        if (!(further.cost < total.cost - further.cost_rounding)) {
+          total = move_to(alpha);  // back from the trial that did not lower f
+          break;
+        }
         alpha *= 2;
         total = further;
       }
@@ -365,7 +370,6 @@ SolveSummary IncrementalChain::AddStep(std::span<const SE3> warm, std::span<cons
         extrapolated = true;
         ++stats_.extrapolations;
       }
-      total = move_to(alpha);
     }
     // Levenberg–Marquardt damping of the blocks re-eliminated next: raised after a step that had
     // to be backtracked (Gauss–Newton's quadratic model overshot), lowered after a full step.

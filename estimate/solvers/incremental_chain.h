@@ -178,9 +178,9 @@ class IncrementalChain {
   static constexpr int kNoneDamped = std::numeric_limits<int>::max();
   static constexpr double kInitialLambda = 1e-4, kMaxLambda = 1e8;  // relative to diag(A_t)
   static constexpr double kMaxExactLambda = 1;  // the largest λ tried before exact Hessians go back to JᵀJ
+  static constexpr int kMaxExtrapolations = 20;  // α up to 2^20 along a step past a saddle point
   int r_ = 0;
   int d_ = 0;  // 6r
-  static constexpr int kMaxExtrapolations = 20;  // α up to 2^20 along a step past a saddle point
   double lambda_ = 0;                // damping of the blocks eliminated next
   bool indefinite_ = false;          // the last EliminateOrFallBack had to damp exact Hessians
   int damped_from_ = kNoneDamped;    // the oldest block whose factor is damped
