@@ -172,6 +172,72 @@ BENCHMARK(BM_RpgoIncrementalStep)
     ->Iterations(250)
     ->Unit(benchmark::kMillisecond);
 
+// One `epgo` step with solver: incremental, as BM_RpgoIncrementalStep (unit-weighted and
+// weighted, β = 1e-9), on the same runs: the chain over EPGO's quaternion cost.
+void BM_EpgoIncrementalStep(benchmark::State& state) {
+  const int k = static_cast<int>(state.range(0));
+  constexpr int kSteps = 250;
+  const MeasurementSet set = SimulatedLoops(k + kSteps);
+  const auto steps = set.RowsByStep();
+  EpgoOptions eo;
+  eo.method = EpgoSolver::kIncremental;
+  if (state.range(1) == 1) eo.weighting = Weighting::kCovariance;
+  Epgo epgo(eo);
+  epgo.Reset({set.initial, set.initial_cov});
+  for (int s = 0; s < k; ++s) epgo.Step({s, steps[s]});
+  long eliminated = 0, relinearized = 0, runs = 0;
+  double gradient = 0;
+  for (auto _ : state) {
+    const StepOutput out = epgo.Step({k + static_cast<int>(runs), steps[k + runs]});
+    gradient = std::max(gradient, out.solves[0].final_gradient_norm);
+    eliminated += epgo.chain().stats().eliminated;
+    relinearized += epgo.chain().stats().relinearized;
+    ++runs;
+  }
+  const auto per_step = [&](long n) { return static_cast<double>(n) / static_cast<double>(runs); };
+  state.counters["eliminated"] = per_step(eliminated);
+  state.counters["relinearized"] = per_step(relinearized);
+  state.counters["max_gradient"] = gradient;
+}
+BENCHMARK(BM_EpgoIncrementalStep)
+    ->ArgsProduct({{200, 1000, 4000}, {0, 1}})
+    ->Iterations(250)
+    ->Unit(benchmark::kMillisecond);
+
+// One `epgo` step with the default solver (LM on all of G(k)), as BM_RpgoFullStepLong: G(k − 1)
+// solved incrementally, then step k's LM re-solve from the same warm start as Epgo::Step's.
+void BM_EpgoFullStepLong(benchmark::State& state) {
+  const int k = static_cast<int>(state.range(0));
+  const MeasurementSet set = SimulatedLoops(k);
+  const auto steps = set.RowsByStep();
+  EpgoOptions eo;
+  eo.method = EpgoSolver::kIncremental;
+  Epgo before(eo);
+  before.Reset({set.initial, set.initial_cov});
+  for (int s = 0; s < k; ++s) before.Step({s, steps[s]});
+  MeasurementGraph graph = before.graph();
+  std::vector<QuatPose> warm = before.values();
+  GrowGraph(set.initial, steps[k], &graph, set.initial_cov);
+  const auto odometry = OdometryOf(StepInput{k, steps[k]}, set.initial);
+  for (const auto& [robot, T] : set.initial)
+    warm.push_back(Compose(warm[before.graph().IndexOf({robot, k - 1})], *odometry.at(robot)));
+  const EpgoGraphCost g = BuildEpgoCost(graph, EpgoCostOptions{});
+  std::vector<QuatPose> x0(g.cost.num_nodes());
+  for (std::size_t u = 0; u < g.variable.size(); ++u)
+    if (g.variable[u] != kGroundedIndex) x0[g.variable[u]] = warm[u];
+  long iterations = 0, runs = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    EpgoCost cost = g.cost;
+    std::vector<QuatPose> x = x0;
+    state.ResumeTiming();
+    iterations += MinimizeEpgo(&cost, &x, EpgoSolverOptions{}).iterations;
+    ++runs;
+  }
+  state.counters["lm_iterations"] = static_cast<double>(iterations) / static_cast<double>(runs);
+}
+BENCHMARK(BM_EpgoFullStepLong)->Arg(200)->Arg(1000)->Arg(4000)->Iterations(3)->Unit(benchmark::kMillisecond);
+
 // One `rpgo` step with the default solver (the full LM re-solve of G(k)) at k = 200, 1,000 and
 // 4,000 on BM_RpgoIncrementalStep's run, unit-weighted: G(k − 1) is solved incrementally (a
 // full run to k = 4,000 would take hours), then step k is the LM re-solve that Rpgo::Step does,

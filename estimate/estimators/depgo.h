@@ -12,10 +12,10 @@
 
 namespace mrloc {
 
-// epgo's options (epgo.h): the solver, the landmark gate, the weighting, the known prior, and the
+// epgo's shared options (epgo.h): the solver, the landmark gate, the weighting, the known prior, and the
 // χ² gate, PCM and robust loss as drpgo's (at the priors, per pair, inside every local solve).
-struct DepgoOptions : EpgoOptions {
-  void Validate() const { EpgoOptions::Validate("depgo"); }
+struct DepgoOptions : EpgoSharedOptions {
+  void Validate() const { EpgoSharedOptions::Validate("depgo"); }
   // drpgo's options with these values (its Algorithm 1 fields unused).
   DrpgoOptions Local() const;
 };

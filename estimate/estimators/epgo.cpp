@@ -9,13 +9,33 @@
 
 namespace mrloc {
 
-void EpgoOptions::Validate(const char* who) const {
+void EpgoSharedOptions::Validate(const char* who) const {
   solver.Validate(who);
   ValidateLandmarkGate(landmark_gate, who);
   if (!(known_prior_sigma > 0)) throw UsageError(std::string(who) + ": known_prior_sigma must be > 0");
   ValidateChi2Gate(chi2_gate, who);
   ValidatePcm(pcm, pcm_exact_max, who);
   robust.Validate(who);
+}
+
+void EpgoOptions::Validate() const {
+  EpgoSharedOptions::Validate("epgo");
+  if (method == EpgoSolver::kIncremental) {
+    Incremental().Validate();
+    if (pcm > 0) throw UsageError("epgo: pcm needs solver levenberg_marquardt, not incremental");
+    if (robust.Active()) throw UsageError("epgo: robust_loss needs solver levenberg_marquardt, not incremental");
+  }
+}
+
+IncrementalOptions EpgoOptions::Incremental() const {
+  IncrementalOptions o;
+  o.epsilon = solver.epsilon;
+  o.max_iterations = solver.max_iterations;
+  o.function_tolerance = solver.function_tolerance;  // the stops of epgo's LM
+  o.relinearize_threshold = relinearize_threshold;
+  o.wildfire_threshold = wildfire_threshold;
+  o.exact_hessian_fallback = false;  // EPGO's LM is Gauss–Newton on JᵀJ (incremental_chain.h)
+  return o;
 }
 
 Epgo::Epgo(EpgoOptions options) : options_(std::move(options)) { options_.Validate(); }
@@ -25,8 +45,16 @@ void Epgo::Reset(const Priors& priors) {
   initial_cov_ = priors.cov;
   graph_ = MeasurementGraph();
   values_.clear();
+  chain_ = EpgoIncrementalChain(static_cast<int>(std::max<std::size_t>(initial_.size(), 1)));
   pcm_.reset();
   if (options_.pcm > 0) pcm_.emplace(options_.pcm, options_.pcm_exact_max);
+}
+
+SolveSummary Epgo::StepIncremental(std::size_t old_edges, const std::map<int, QuatPose>& warm) {
+  const EpgoCostOptions cost = options_.Cost();
+  return AddGraphStep(
+      chain_, graph_, old_edges, warm, [&](const Edge& e, int u, int v) { return ToEpgoEdge(e, u, v, cost); },
+      options_.Incremental(), &values_);
 }
 
 StepOutput Epgo::Step(const StepInput& in) {
@@ -62,6 +90,14 @@ StepOutput Epgo::Step(const StepInput& in) {
     const PoseId id = graph_.nodes()[u];
     values_[u] = id.robot == 0 ? QuatPose{} : warm.at(id.robot);
   }
+  const auto report_newest = [&] {
+    for (const auto& [robot, T] : initial_) out.T_0i[robot] = values_[graph_.IndexOf({robot, in.k})].ToSE3();
+  };
+  if (options_.method == EpgoSolver::kIncremental) {
+    out.solves.push_back(StepIncremental(old_edges, warm));
+    report_newest();
+    return out;
+  }
   EpgoGraphCost g = BuildEpgoCost(graph_, options_.Cost());
   if (pcm_) {  // as rpgo's: the rows PCM leaves out get a zero error, the edges staying aligned
     pcm_->AddStep(in.k, OdometryRowsOf(in, initial_), in.rows.inter_robot);
@@ -86,7 +122,7 @@ StepOutput Epgo::Step(const StepInput& in) {
   std::sort(out.rejected.begin(), out.rejected.end());
   for (std::size_t u = 0; u < g.variable.size(); ++u)
     if (g.variable[u] != kGroundedIndex) values_[u] = x[g.variable[u]];
-  for (const auto& [robot, T] : initial_) out.T_0i[robot] = values_[graph_.IndexOf({robot, in.k})].ToSE3();
+  report_newest();
   return out;
 }
 

@@ -9,6 +9,10 @@
 //
 // The paper's Fig. 7–8 compare D-RPGO with D-EPGO (depgo.h); epgo is the centralized solver of
 // the same cost, on the same graph as rpgo, for the comparison of Remark 1 on G(k).
+//
+// With `solver: incremental` (solvers/incremental_chain.h, as rpgo's) a step re-eliminates and
+// re-solves only the steps that the new measurements move by more than the relinearization
+// threshold, so its cost does not grow with k: for whole recorded runs. Not with pcm or a robust loss.
 #pragma once
 
 #include <optional>
@@ -18,11 +22,16 @@
 #include "estimate/graph/graph.h"
 #include "estimate/graph/pcm.h"
 #include "estimate/solvers/epgo_levenberg_marquardt.h"
+#include "estimate/solvers/incremental_chain.h"
 
 namespace mrloc {
 
-// epgo's options; depgo's too (depgo.h).
-struct EpgoOptions {
+enum class EpgoSolver { kLevenbergMarquardt, kIncremental };
+inline constexpr std::string_view kEpgoSolverNames[] = {"levenberg_marquardt", "incremental"};
+inline std::span<const std::string_view> EnumNames(EpgoSolver) { return kEpgoSolverNames; }
+
+// The options epgo and depgo (depgo.h) share.
+struct EpgoSharedOptions {
   EpgoSolverOptions solver;  // epsilon, function_tolerance, max_iterations, initial_lambda
   // rad; > 0: leave out landmark sightings whose direction is further than this from the one
   // predicted by the robot's warm start (graph/gate.h); 0: use every sighting, as the paper does
@@ -46,7 +55,7 @@ struct EpgoOptions {
   RobustOptions robust;
 
   // Throws UsageError naming the first bad field; `who` names the estimator.
-  void Validate(const char* who = "epgo") const;
+  void Validate(const char* who) const;
   void VisitFields(FieldVisitor& v) {
     solver.VisitFields(v);
     v("landmark_gate", landmark_gate);
@@ -58,6 +67,27 @@ struct EpgoOptions {
     robust.VisitFields(v);
   }
   EpgoCostOptions Cost() const { return {weighting, known_prior_sigma}; }
+};
+
+// epgo's options: the shared ones and its solver's.
+struct EpgoOptions : EpgoSharedOptions {
+  // config key `solver`. levenberg_marquardt: every step re-solves G(k) (the paper's
+  // way); incremental: only what moved (above; epsilon and max_iterations apply, as rounds)
+  EpgoSolver method = EpgoSolver::kLevenbergMarquardt;
+  // incremental: m and rad; relinearize a step whose Gauss–Newton step exceeds this
+  double relinearize_threshold = IncrementalOptions{}.relinearize_threshold;
+  // incremental: m and rad; back-substitution stops where the steps change by less than this
+  double wildfire_threshold = IncrementalOptions{}.wildfire_threshold;
+
+  // Throws UsageError naming the first bad field.
+  void Validate() const;
+  void VisitFields(FieldVisitor& v) {
+    v("solver", method);
+    EpgoSharedOptions::VisitFields(v);
+    v("relinearize_threshold", relinearize_threshold);
+    v("wildfire_threshold", wildfire_threshold);
+  }
+  IncrementalOptions Incremental() const;
 };
 
 class Epgo final : public RegisteredEstimator<Epgo> {
@@ -74,14 +104,20 @@ class Epgo final : public RegisteredEstimator<Epgo> {
   StepOutput Step(const StepInput& in) override;
   const MeasurementGraph& graph() const { return graph_; }
   const std::vector<QuatPose>& values() const { return values_; }
+  // solver: incremental's state (its work in the last step: chain().stats()).
+  const EpgoIncrementalChain& chain() const { return chain_; }
 
  private:
+  // Step k with solver: incremental, after the graph has grown (values_ follow the chain).
+  SolveSummary StepIncremental(std::size_t old_edges, const std::map<int, QuatPose>& warm);
+
   EpgoOptions options_;
   std::map<int, SE3> initial_;
   std::map<int, Mat6> initial_cov_;
   MeasurementGraph graph_;
   std::vector<QuatPose> values_;  // aligned with graph_.nodes(); the grounded node stays Identity
   std::optional<PairwiseConsistency> pcm_;  // pcm > 0
+  EpgoIncrementalChain chain_{1};  // solver: incremental; variable v is node v + 1
 };
 
 }  // namespace mrloc

@@ -151,24 +151,13 @@ SolveSummary Rpgo::StepCertified() {
 SolveSummary Rpgo::StepIncremental(std::size_t old_edges, const std::map<int, SE3>& warm, StepOutput* out) {
   const int k = graph_.step();
   const int r = chain_.block_nodes();
-  std::vector<CostEdge> edges;
   const CostOptions cost = options_.Cost();
-  auto var = [&](PoseId id) { return id.robot == 0 ? kGroundedIndex : graph_.IndexOf(id) - 1; };
-  for (std::size_t e = old_edges; e < graph_.edges().size(); ++e) {
-    const Edge& edge = graph_.edges()[e];
-    edges.push_back(ToCostEdge(edge, var(edge.from), var(edge.to), cost));
-  }
-  std::vector<SE3> start;
-  int i = 0;
-  for (const auto& [robot, T] : initial_) {
-    MRLOC_CHECK(var({robot, k}) == k * r + i++, "node order of step " << k);
-    start.push_back(warm.at(robot));
-  }
-  const SolveSummary s = chain_.AddStep(start, edges, options_.Incremental());
-  for (int v = chain_.first_changed() * r; v < (k + 1) * r; ++v) values_[v + 1] = chain_.Value(v);
+  const SolveSummary s = AddGraphStep(
+      chain_, graph_, old_edges, warm, [&](const Edge& e, int u, int v) { return ToCostEdge(e, u, v, cost); },
+      options_.Incremental(), &values_);
   if (options_.weighting == Weighting::kCovariance) {
     const Eigen::MatrixXd P = chain_.NewestInformation().inverse();  // the newest block of H⁻¹
-    i = 0;
+    int i = 0;
     for (const auto& [robot, T] : initial_) {
       out->cov[robot] = XiCovariance(values_[k * r + i + 1], P.block<6, 6>(6 * i, 6 * i));
       ++i;

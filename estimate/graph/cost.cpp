@@ -198,8 +198,8 @@ double PoseGraphCost::Cost(std::span<const SE3> x) const {
   return f;
 }
 
-double ResidualScale(const CostEdge& e, const SE3& x_u, const SE3& x_v) {
-  const double z = std::visit(
+double MeasurementScale(const Measurement& z) {
+  return std::visit(
       [](const auto& m) -> double {
         using Z = std::decay_t<decltype(m)>;
         if constexpr (std::is_same_v<Z, PoseMeasurement>) return m.T_ij.translation().norm();
@@ -207,10 +207,13 @@ double ResidualScale(const CostEdge& e, const SE3& x_u, const SE3& x_v) {
         else if constexpr (std::is_same_v<Z, DistanceMeasurement>) return m.d_ij;
         else return 1.0;
       },
-      e.z);
+      z);
+}
+
+double ResidualScale(const CostEdge& e, const SE3& x_u, const SE3& x_v) {
   // Whitening scales every entry by at most W's largest row sum.
   const double w = e.whiten.size() > 0 ? e.whiten.cwiseAbs().rowwise().sum().maxCoeff() : 1.0;
-  return w * (1 + x_u.translation().norm() + x_v.translation().norm() + z);
+  return w * (1 + x_u.translation().norm() + x_v.translation().norm() + MeasurementScale(e.z));
 }
 
 double PoseGraphCost::CostAndGradient(std::span<const SE3> x, std::vector<Vec6>* grad,

@@ -125,6 +125,8 @@ class PoseGraphCost {
 // The scale of the terms behind an edge's residual (positions and the measurement), for the
 // rounding bound above. x_u, x_v are the ends' values (ValueU, ValueV).
 double ResidualScale(const CostEdge& e, const SE3& x_u, const SE3& x_v);
+// The measurement's part of it: ‖t̂‖ (pose, position), d̂ (distance), else 1.
+double MeasurementScale(const Measurement& z);
 
 // ‖grad f‖ in the paper's metric.
 double GradientNorm(const std::vector<Vec6>& grad);

@@ -178,15 +178,25 @@ double EpgoCost::Cost(std::span<const QuatPose> x) const {
   return f;
 }
 
+void AlignSign(EpgoEdge* e, const QuatPose& x_u, const QuatPose& x_v) {
+  const MeasurementType type = TypeOf(e->z);
+  if (type != MeasurementType::kPose && type != MeasurementType::kOrientation) return;
+  const Eigen::Quaterniond& q_u = e->u == kGroundedIndex ? e->fixed.q : x_u.q;
+  const Eigen::Quaterniond& q_v = e->v == kGroundedIndex ? e->fixed.q : x_v.q;
+  if ((q_u.conjugate() * q_v * e->q_hat.conjugate()).w() < 0) e->q_hat.coeffs() = -e->q_hat.coeffs();
+}
+
+double EpgoResidualScale(const EpgoEdge& e, const QuatPose& x_u, const QuatPose& x_v) {
+  const double w = e.W.size() > 0 ? e.W.cwiseAbs().rowwise().sum().maxCoeff() : 1.0;
+  const QuatPose& a = e.u == kGroundedIndex ? e.fixed : x_u;
+  const QuatPose& b = e.v == kGroundedIndex ? e.fixed : x_v;
+  return w * (1 + a.t.norm() + b.t.norm() + MeasurementScale(e.z));
+}
+
 void EpgoCost::AlignSigns(std::span<const QuatPose> x) {
   MRLOC_CHECK(static_cast<int>(x.size()) == num_nodes_, "values size");
-  for (EpgoEdge& e : edges_) {
-    const MeasurementType type = TypeOf(e.z);
-    if (type != MeasurementType::kPose && type != MeasurementType::kOrientation) continue;
-    const Eigen::Quaterniond& q_u = e.u == kGroundedIndex ? e.fixed.q : x[e.u].q;
-    const Eigen::Quaterniond& q_v = e.v == kGroundedIndex ? e.fixed.q : x[e.v].q;
-    if ((q_u.conjugate() * q_v * e.q_hat.conjugate()).w() < 0) e.q_hat.coeffs() = -e.q_hat.coeffs();
-  }
+  for (EpgoEdge& e : edges_)
+    AlignSign(&e, e.u == kGroundedIndex ? e.fixed : x[e.u], e.v == kGroundedIndex ? e.fixed : x[e.v]);
 }
 
 namespace {
@@ -226,22 +236,26 @@ EpgoWeight Weight(const Edge& e, const EpgoCostOptions& o) {
 
 }  // namespace
 
+EpgoEdge ToEpgoEdge(const Edge& edge, int u, int v, const EpgoCostOptions& options) {
+  const CostEdge c = ToCostEdge(edge, u, v);
+  EpgoEdge e;
+  e.u = c.u;
+  e.v = c.v;
+  e.z = c.z;
+  e.fixed = QuatPose::FromSE3(c.fixed);
+  if (const auto* p = std::get_if<PoseMeasurement>(&c.z)) e.q_hat = p->T_ij.rotation().ToQuaternion();
+  if (const auto* o = std::get_if<OrientationMeasurement>(&c.z)) e.q_hat = o->R_ij.ToQuaternion();
+  if (options.weighting == Weighting::kCovariance) e.W = Weight(edge, options);
+  return e;
+}
+
 EpgoGraphCost BuildEpgoCost(const MeasurementGraph& graph, const EpgoCostOptions& options) {
   const GraphCost unit = BuildCost(graph);  // the variables and the ends of every edge
   std::vector<EpgoEdge> edges;
   edges.reserve(graph.edges().size());
-  const bool weighted = options.weighting == Weighting::kCovariance;
   for (std::size_t i = 0; i < graph.edges().size(); ++i) {
     const CostEdge& c = unit.cost.edges()[i];
-    EpgoEdge e;
-    e.u = c.u;
-    e.v = c.v;
-    e.z = c.z;
-    e.fixed = QuatPose::FromSE3(c.fixed);
-    if (const auto* p = std::get_if<PoseMeasurement>(&c.z)) e.q_hat = p->T_ij.rotation().ToQuaternion();
-    if (const auto* o = std::get_if<OrientationMeasurement>(&c.z)) e.q_hat = o->R_ij.ToQuaternion();
-    if (weighted) e.W = Weight(graph.edges()[i], options);
-    edges.push_back(std::move(e));
+    edges.push_back(ToEpgoEdge(graph.edges()[i], c.u, c.v, options));
   }
   return {EpgoCost(unit.cost.num_nodes(), std::move(edges)), unit.variable};
 }

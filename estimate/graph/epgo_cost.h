@@ -87,6 +87,11 @@ struct EpgoResidual {
 void EvaluateEpgoEdge(const EpgoEdge& e, const QuatPose& x_u, const QuatPose& x_v, bool jacobians,
                       EpgoResidual* out);
 
+// The sign rule (see above) for one edge at values x_u, x_v (a fixed end's argument is ignored).
+void AlignSign(EpgoEdge* e, const QuatPose& x_u, const QuatPose& x_v);
+// A bound on the size of W·g's entries' operands, as cost.h's ResidualScale, for rounding bounds.
+double EpgoResidualScale(const EpgoEdge& e, const QuatPose& x_u, const QuatPose& x_v);
+
 class EpgoCost {
  public:
   EpgoCost(int num_nodes, std::vector<EpgoEdge> edges);
@@ -111,6 +116,9 @@ struct EpgoGraphCost {
   EpgoCost cost;
   std::vector<int> variable;  // node index → variable index, as GraphCost
 };
+
+// Graph edge `edge` between variables u and v (kGroundedIndex: its known frame), with its P_e.
+EpgoEdge ToEpgoEdge(const Edge& edge, int u, int v, const EpgoCostOptions& options);
 
 // EPGO's cost over G(k): the variables and edges of BuildCost (graph.h), each edge with its P_e.
 // With covariance weighting, an InputError names the first non-prior edge without a covariance.

@@ -20,16 +20,40 @@ void IncrementalOptions::Validate() const {
     fail("relinearize_threshold must be > 0");
   if (!(wildfire_threshold >= 0) || !std::isfinite(wildfire_threshold)) fail("wildfire_threshold must be >= 0");
   if (max_iterations < 1) fail("max_iterations must be >= 1");
+  if (!(function_tolerance >= 0) || !std::isfinite(function_tolerance)) fail("function_tolerance must be >= 0");
 }
 
 namespace {
-template <typename S>
-S Add(const S& a, const S& b) {
+using incremental_detail::Sums;
+
+double InfNorm(const Eigen::VectorXd& v) { return v.lpNorm<Eigen::Infinity>(); }
+
+Sums Add(const Sums& a, const Sums& b) {
   return {a.cost + b.cost, a.cost_rounding + b.cost_rounding, a.grad_sq + b.grad_sq};
 }
+
+// The two costs the chain is instantiated for (incremental_chain.h): res at (x_u, x_v) with its
+// Jacobians, rows past res.dim zero; the retraction; the residual scale of the rounding bound
+// (cost.h); and the quaternion sign rule (epgo_cost.h), applied once when an edge is added.
+void Evaluate(const CostEdge& e, const SE3& x_u, const SE3& x_v, EdgeResidual* res) {
+  EvaluateEdge(e, x_u, x_v, true, res);
+  res->r.tail(6 - res->dim).setZero();  // rows past dim are zero in the Jacobians too
+}
+void Evaluate(const EpgoEdge& e, const QuatPose& x_u, const QuatPose& x_v, EpgoResidual* res) {
+  EvaluateEpgoEdge(e, x_u, x_v, true, res);  // zero past dim
+}
+SE3 RetractValue(const SE3& x, const Vec6& delta) { return Retract(x, delta); }
+QuatPose RetractValue(const QuatPose& x, const Vec6& delta) { return Plus(x, delta); }
+double Scale(const CostEdge& e, const SE3& x_u, const SE3& x_v) { return ResidualScale(e, x_u, x_v); }
+double Scale(const EpgoEdge& e, const QuatPose& x_u, const QuatPose& x_v) { return EpgoResidualScale(e, x_u, x_v); }
+void Align(CostEdge*, const SE3&, const SE3&) {}
+void Align(EpgoEdge* e, const QuatPose& x_u, const QuatPose& x_v) { AlignSign(e, x_u, x_v); }
+
 }  // namespace
 
-void IncrementalChain::SumTree::Set(int i, const Sums& s) {
+namespace incremental_detail {
+
+void SumTree::Set(int i, const Sums& s) {
   if (i >= capacity_) {  // grow to a power of two, keeping the leaves
     int capacity = std::max(capacity_, 64);
     while (capacity <= i) capacity *= 2;
@@ -50,58 +74,70 @@ void IncrementalChain::SumTree::Set(int i, const Sums& s) {
   }
 }
 
-IncrementalChain::IncrementalChain(int block_nodes) : r_(block_nodes), d_(6 * block_nodes) {
+}  // namespace incremental_detail
+
+template <class M>
+IncrementalChainT<M>::IncrementalChainT(int block_nodes) : r_(block_nodes), d_(6 * block_nodes) {
   MRLOC_CHECK(block_nodes > 0, "incremental: a block needs a node");
 }
 
-SE3 IncrementalChain::Value(int v) const {
+template <class M>
+typename M::Value IncrementalChainT<M>::ValueOf(int v) const {
   MRLOC_CHECK(v >= 0 && v / r_ < steps(), "incremental: no variable " << v);
   return X(v);
 }
 
-double IncrementalChain::GradientNorm() const { return std::sqrt(std::max(0.0, sums_.Total().grad_sq)); }
+template <class M>
+double IncrementalChainT<M>::GradientNorm() const { return std::sqrt(std::max(0.0, sums_.Total().grad_sq)); }
 
-void IncrementalChain::Linearize(int t, bool own) {
+template <class M>
+void IncrementalChainT<M>::Linearize(int t, bool own) {
   Block& b = blocks_[t];
-  EdgeResidual res;
+  Residual res;
   Mat66 H_uu, H_vv, H_vu;  // H_vu = ∂²c/∂v∂u
   // res at (x_u, x_v), and H_uu, H_vv, H_vu: JᵀJ, or the exact Hessian with b.exact.
-  auto linearize = [&](const CostEdge& e, const SE3& x_u, const SE3& x_v) {
-    EvaluateEdge(e, x_u, x_v, true, &res);
-    res.r.tail(6 - res.dim).setZero();  // rows past dim are zero in the Jacobians too
-    if (b.exact) {
-      ExactEdgeHessian(e, x_u, x_v, &H_uu, &H_vv, &H_vu);
-    } else {
+  auto linearize = [&](const Edge& e, const Value& x_u, const Value& x_v) {
+    Evaluate(e, x_u, x_v, &res);
+    bool exact = false;
+    if constexpr (M::kExactHessian) {
+      if (b.exact) {
+        ExactEdgeHessian(e, x_u, x_v, &H_uu, &H_vv, &H_vu);
+        exact = true;
+      }
+    }
+    if (!exact) {
       H_uu.noalias() = res.J_u.transpose() * res.J_u;
       H_vv.noalias() = res.J_v.transpose() * res.J_v;
       H_vu.noalias() = res.J_v.transpose() * res.J_u;
     }
   };
+  Eigen::MatrixXd& U = b.U;
+  Eigen::VectorXd& u = b.u;
   if (own) {
-    b.U.setZero(d_, d_);
-    b.u.setZero(d_);
+    U.setZero(d_, d_);
+    u.setZero(d_);
   }
-  for (const CostEdge& e : own ? std::span<const CostEdge>(b.own) : std::span<const CostEdge>()) {
+  for (const Edge& e : own ? std::span<const Edge>(b.own) : std::span<const Edge>()) {
     const bool free_u = e.u != kGroundedIndex, free_v = e.v != kGroundedIndex;
     linearize(e, free_u ? Theta(e.u) : e.fixed, free_v ? Theta(e.v) : e.fixed);
     const int pu = free_u ? 6 * (e.u % r_) : 0, pv = free_v ? 6 * (e.v % r_) : 0;
     if (free_u) {
-      b.U.block<6, 6>(pu, pu) += H_uu;
-      b.u.segment<6>(pu).noalias() += res.J_u.transpose() * res.r;
+      U.block<6, 6>(pu, pu) += H_uu;
+      u.segment<6>(pu).noalias() += res.J_u.transpose() * res.r;
     }
     if (free_v) {
-      b.U.block<6, 6>(pv, pv) += H_vv;
-      b.u.segment<6>(pv).noalias() += res.J_v.transpose() * res.r;
+      U.block<6, 6>(pv, pv) += H_vv;
+      u.segment<6>(pv).noalias() += res.J_v.transpose() * res.r;
     }
     if (free_u && free_v) {
-      b.U.block<6, 6>(pv, pu) += H_vu;
-      b.U.block<6, 6>(pu, pv) += H_vu.transpose();
+      U.block<6, 6>(pv, pu) += H_vu;
+      U.block<6, 6>(pu, pv) += H_vu.transpose();
     }
   }
   for (CrossEdge& c : b.cross) {
     linearize(c.edge, Theta(c.edge.u), Theta(c.edge.v));
-    const Mat66& J_prev = c.prev_is_u ? res.J_u : res.J_v;
-    const Mat66& J_cur = c.prev_is_u ? res.J_v : res.J_u;
+    const auto& J_prev = c.prev_is_u ? res.J_u : res.J_v;
+    const auto& J_cur = c.prev_is_u ? res.J_v : res.J_u;
     c.H_prev = c.prev_is_u ? H_uu : H_vv;
     c.H_cur = c.prev_is_u ? H_vv : H_uu;
     c.H_cur_prev = c.prev_is_u ? H_vu : Mat66(H_vu.transpose());
@@ -111,7 +147,8 @@ void IncrementalChain::Linearize(int t, bool own) {
   if (b.exact) exact_blocks_.push_back(t);
 }
 
-int IncrementalChain::RevertExact() {
+template <class M>
+int IncrementalChainT<M>::RevertExact() {
   if (exact_blocks_.empty()) return steps();
   std::sort(exact_blocks_.begin(), exact_blocks_.end());
   exact_blocks_.erase(std::unique(exact_blocks_.begin(), exact_blocks_.end()), exact_blocks_.end());
@@ -124,7 +161,8 @@ int IncrementalChain::RevertExact() {
   return std::max(exact.front() - 1, 0);
 }
 
-void IncrementalChain::EliminateOrFallBack(int from) {
+template <class M>
+void IncrementalChainT<M>::EliminateOrFallBack(int from) {
   indefinite_ = false;
   if (Eliminate(from)) return;
   if (!exact_blocks_.empty()) {
@@ -151,7 +189,8 @@ void IncrementalChain::EliminateOrFallBack(int from) {
                    "(a robot without odometry or measurements?)");
 }
 
-bool IncrementalChain::Eliminate(int from) {
+template <class M>
+bool IncrementalChainT<M>::Eliminate(int from) {
   const int n = steps();
   // Blocks ≥ from get factors damped by λ, or undamped ones (then none is damped if from is at
   // or below the oldest damped block).
@@ -165,12 +204,13 @@ bool IncrementalChain::Eliminate(int from) {
   for (int t = from; t < n; ++t) {
     Block& b = blocks_[t];
     A = b.Lambda + b.U;
-    b.a = b.eta + b.u;
+    Eigen::VectorXd& ba = b.a;
+    ba = b.eta + b.u;
     const bool last = t + 1 == n;
     if (!last) {
       for (const CrossEdge& c : blocks_[t + 1].cross) {
         A.block<6, 6>(6 * c.prev, 6 * c.prev) += c.H_prev;
-        b.a.segment<6>(6 * c.prev) += c.g_prev;
+        ba.segment<6>(6 * c.prev) += c.g_prev;
       }
     }
     if (last) newest_information_ = A;  // undamped: H⁻¹'s newest block is its inverse
@@ -199,11 +239,14 @@ bool IncrementalChain::Eliminate(int from) {
   return true;
 }
 
-void IncrementalChain::SetX(Block& b) const {
-  for (int i = 0; i < r_; ++i) b.x[i] = Retract(b.theta[i], b.delta.segment<6>(6 * i));
+template <class M>
+void IncrementalChainT<M>::SetX(Block& b) const {
+  const Eigen::VectorXd& delta = b.delta;
+  for (int i = 0; i < r_; ++i) b.x[i] = RetractValue(b.theta[i], delta.segment<6>(6 * i));
 }
 
-int IncrementalChain::BackSubstitute(int from, double wildfire, std::vector<Eigen::VectorXd>* previous) {
+template <class M>
+int IncrementalChainT<M>::BackSubstitute(int from, double wildfire, std::vector<Eigen::VectorXd>* previous) {
   const int n = steps();
   previous->clear();
   Block& newest = blocks_[n - 1];
@@ -216,7 +259,7 @@ int IncrementalChain::BackSubstitute(int from, double wildfire, std::vector<Eige
   for (int t = n - 2; t >= 0; --t) {
     Block& b = blocks_[t];
     const Eigen::VectorXd& next_delta = blocks_[t + 1].delta;
-    if (t < from && (next_delta - b.next_used).lpNorm<Eigen::Infinity>() <= wildfire) break;
+    if (t < from && (next_delta - b.next_used).cwiseAbs().maxCoeff() <= wildfire) break;
     rhs = b.a;  // a_t + C_tᵀ δ_{t+1}
     for (const CrossEdge& c : blocks_[t + 1].cross)
       rhs.segment<6>(6 * c.prev).noalias() += c.H_cur_prev.transpose() * next_delta.segment<6>(6 * c.cur);
@@ -230,27 +273,27 @@ int IncrementalChain::BackSubstitute(int from, double wildfire, std::vector<Eige
   return oldest;
 }
 
-void IncrementalChain::UpdateSums(int t) {
+template <class M>
+void IncrementalChainT<M>::UpdateSums(int t) {
   const Block& b = blocks_[t];
   Sums s;
   Eigen::VectorXd g = Eigen::VectorXd::Zero(d_);
-  EdgeResidual res;
+  Residual res;
   const double eps = std::numeric_limits<double>::epsilon();
-  auto add = [&](const CostEdge& e, bool cost) {
+  auto add = [&](const Edge& e, bool cost) {
     const bool free_u = e.u != kGroundedIndex, free_v = e.v != kGroundedIndex;
-    const SE3& x_u = free_u ? X(e.u) : e.fixed;
-    const SE3& x_v = free_v ? X(e.v) : e.fixed;
-    EvaluateEdge(e, x_u, x_v, true, &res);
-    res.r.tail(6 - res.dim).setZero();
+    const Value& x_u = free_u ? X(e.u) : e.fixed;
+    const Value& x_v = free_v ? X(e.v) : e.fixed;
+    Evaluate(e, x_u, x_v, &res);
     if (cost) {
       const double c = 0.5 * res.r.squaredNorm();
       s.cost += c;
-      s.cost_rounding += 16 * eps * (res.r.norm() * ResidualScale(e, x_u, x_v) + c);  // as NormalEquations::Build
+      s.cost_rounding += 16 * eps * (res.r.norm() * Scale(e, x_u, x_v) + c);  // as NormalEquations::Build
     }
     if (free_u && e.u / r_ == t) g.segment<6>(6 * (e.u % r_)).noalias() += res.J_u.transpose() * res.r;
     if (free_v && e.v / r_ == t) g.segment<6>(6 * (e.v % r_)).noalias() += res.J_v.transpose() * res.r;
   };
-  for (const CostEdge& e : b.own) add(e, true);
+  for (const Edge& e : b.own) add(e, true);
   for (const CrossEdge& c : b.cross) add(c.edge, true);
   if (t + 1 < steps()) {
     for (const CrossEdge& c : blocks_[t + 1].cross) add(c.edge, false);
@@ -259,8 +302,9 @@ void IncrementalChain::UpdateSums(int t) {
   sums_.Set(t, s);
 }
 
-SolveSummary IncrementalChain::AddStep(std::span<const SE3> warm, std::span<const CostEdge> edges,
-                                       const IncrementalOptions& o) {
+template <class M>
+SolveSummary IncrementalChainT<M>::AddStep(std::span<const Value> warm, std::span<const Edge> edges,
+                                           const IncrementalOptions& o) {
   MRLOC_CHECK(static_cast<int>(warm.size()) == r_, "incremental: " << warm.size() << " warm values for " << r_);
   stats_ = {};
   const int t = steps();
@@ -271,13 +315,17 @@ SolveSummary IncrementalChain::AddStep(std::span<const SE3> warm, std::span<cons
   nb.next_used.setZero(d_);
   nb.Lambda.setZero(d_, d_);
   nb.eta.setZero(d_);
-  for (const CostEdge& e : edges) {
+  for (Edge e : edges) {
     const int bu = e.u == kGroundedIndex ? t : e.u / r_;
     const int bv = e.v == kGroundedIndex ? t : e.v / r_;
     if (std::max(bu, bv) != t || std::min(bu, bv) < t - 1 || std::min(e.u, e.v) < kGroundedIndex)
       throw InputError("incremental: an edge of step " + std::to_string(t) + " joins variables " +
                        std::to_string(e.u) + " and " + std::to_string(e.v) +
                        ": each edge must join a step with itself or with the step before it");
+    const auto start = [&](int v, int block) -> const Value& {
+      return v == kGroundedIndex ? e.fixed : block == t ? warm[static_cast<std::size_t>(v % r_)] : X(v);
+    };
+    Align(&e, start(e.u, bu), start(e.v, bv));
     if (bu == bv) {
       nb.own.push_back(e);
     } else {
@@ -379,6 +427,7 @@ SolveSummary IncrementalChain::AddStep(std::span<const SE3> warm, std::span<cons
     } else if (lambda_ > 0) {
       lambda_ = lambda_ / 10 < kInitialLambda ? 0 : lambda_ / 10;
     }
+    const double decrease = f - total.cost;
     f = total.cost;
     const double gradient = std::sqrt(std::max(0.0, total.grad_sq));
     // ε alone: where rounding keeps ‖grad f‖ above ε (covariance weighting's 1/σ² = 1e12 priors),
@@ -387,13 +436,17 @@ SolveSummary IncrementalChain::AddStep(std::span<const SE3> warm, std::span<cons
       s.termination = Termination::kGradientTolerance;
       break;
     }
+    if (o.function_tolerance > 0 && !backtracked && decrease <= o.function_tolerance * f) {
+      s.termination = Termination::kFunctionTolerance;
+      break;
+    }
     slow_rounds = gradient > 0.5 * last_gradient ? slow_rounds + 1 : 0;
     last_gradient = gradient;
     if (slow_rounds >= 2 && o.exact_hessian_fallback) exact = true;
     marked.clear();
     // After backtracking δ no longer solves the linear system: every moved block is relinearized.
     for (int b = oldest; b <= t; ++b)
-      if (backtracked || extrapolated || blocks_[b].delta.lpNorm<Eigen::Infinity>() > o.relinearize_threshold)
+      if (backtracked || extrapolated || InfNorm(blocks_[b].delta) > o.relinearize_threshold)
         marked.push_back(b);
     if (marked.empty() && damped_from_ == kNoneDamped) {
       s.termination = Termination::kStepTolerance;
@@ -439,5 +492,8 @@ SolveSummary IncrementalChain::AddStep(std::span<const SE3> warm, std::span<cons
   s.final_gradient_norm = std::sqrt(std::max(0.0, total.grad_sq));
   return s;
 }
+
+template class IncrementalChainT<RpgoChainModel>;
+template class IncrementalChainT<EpgoChainModel>;
 
 }  // namespace mrloc

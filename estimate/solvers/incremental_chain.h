@@ -1,5 +1,7 @@
 // Incremental Gauss–Newton for a pose graph that grows one step at a time, as G(k) does
-// (Knuth & Barooah Sec. 2): rpgo's `solver: incremental` (docs/estimators.md).
+// (Knuth & Barooah Sec. 2): rpgo's and epgo's `solver: incremental` (docs/estimators.md). One
+// template over the cost (RpgoChainModel: eq. (3)–(4) on SE(3); EpgoChainModel: Sec. 5.1's
+// quaternion cost, epgo_cost.h), which only evaluates edges and retracts; the rest is shared.
 //
 // G(k)'s variables come in blocks, one per step t (the r robots' nodes (i, t)), and every edge
 // joins a block with itself (prior, inter-robot, landmark edges) or with the block before it
@@ -39,17 +41,23 @@
 //   of dozens;
 // - steps below β that were damped do not stop the step: it is solved again undamped, with
 //   JᵀJ, and no damped factor is left when AddStep returns.
+// EPGO has no exact Hessians here (epgo's LM uses JᵀJ only): its chain damps, backtracks and
+// re-solves undamped as above, without the exact-Hessian rounds. Its quaternion signs (epgo_cost.h)
+// are aligned once per edge, at the values when the edge is added, and kept.
 #pragma once
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <limits>
+#include <map>
 #include <span>
 #include <vector>
 
+#include "estimate/common/check.h"
 #include "estimate/common/fields.h"
 #include "estimate/estimator.h"
 #include "estimate/graph/cost.h"
+#include "estimate/graph/epgo_cost.h"
 
 namespace mrloc {
 
@@ -62,6 +70,9 @@ struct IncrementalOptions {
   // by less than this since the block was last solved
   double wildfire_threshold = 1e-10;
   int max_iterations = 50;      // relinearization rounds per step
+  // > 0: also stop when a round that was not backtracked lowers f by ≤ this·f
+  // (Termination::kFunctionTolerance), as epgo's LM does (its function_tolerance); 0: rpgo's, off
+  double function_tolerance = 0;
   // Exact edge Hessians when Gauss–Newton stalls (header comment); as in
   // LevenbergMarquardtOptions, not a config key: weighted callers turn it off.
   bool exact_hessian_fallback = true;
@@ -72,6 +83,7 @@ struct IncrementalOptions {
     v("relinearize_threshold", relinearize_threshold);
     v("wildfire_threshold", wildfire_threshold);
     v("max_iterations", max_iterations);
+    v("function_tolerance", function_tolerance);
   }
 };
 
@@ -89,23 +101,60 @@ struct IncrementalStats {
   int oldest_relinearized = -1;  // the oldest block relinearized (-1: none)
 };
 
-class IncrementalChain {
+// What the chain needs of a cost (the evaluation overloads are in incremental_chain.cpp).
+struct RpgoChainModel {
+  using Value = SE3;
+  using Edge = CostEdge;
+  using Residual = EdgeResidual;
+  static constexpr bool kExactHessian = true;  // linearization.h's ExactEdgeHessian
+};
+struct EpgoChainModel {
+  using Value = QuatPose;
+  using Edge = EpgoEdge;
+  using Residual = EpgoResidual;
+  static constexpr bool kExactHessian = false;
+};
+
+namespace incremental_detail {
+// Per-block sums at the estimate, kept in a binary tree of partial sums so that updating one
+// block and reading the total cost O(log k) and never drift: the cost of block t's own and
+// cross edges with its rounding bound (cost.h), and ‖grad f‖² over its nodes.
+struct Sums {
+  double cost = 0, cost_rounding = 0, grad_sq = 0;
+};
+class SumTree {
  public:
+  void Set(int i, const Sums& s);
+  Sums Total() const { return tree_.size() > 1 ? tree_[1] : Sums{}; }
+
+ private:
+  int capacity_ = 0;
+  std::vector<Sums> tree_;  // node n holds the sum of 2n and 2n + 1; leaves from capacity_
+};
+}  // namespace incremental_detail
+
+template <class Model>
+class IncrementalChainT {
+ public:
+  using Value = typename Model::Value;
+  using Edge = typename Model::Edge;
+  using Residual = typename Model::Residual;
+
   // Blocks of `block_nodes` variables each: variable v is node v % block_nodes of block
   // v / block_nodes.
-  explicit IncrementalChain(int block_nodes);
+  explicit IncrementalChainT(int block_nodes);
 
   // Adds block t = steps(): `warm` holds its nodes' starting values, `edges` the edges new at
   // step t, numbered as above; each joins block t with itself, with block t − 1 or with a fixed
   // frame (an InputError otherwise). Then solves G(t) as described in the header comment.
   // An InputError if a block's information is not positive definite (a node without edges).
-  SolveSummary AddStep(std::span<const SE3> warm, std::span<const CostEdge> edges,
+  SolveSummary AddStep(std::span<const Value> warm, std::span<const Edge> edges,
                        const IncrementalOptions& options);
 
   int steps() const { return static_cast<int>(blocks_.size()); }
   int block_nodes() const { return r_; }
   // The estimate θ ⊕ δ of variable v.
-  SE3 Value(int v) const;
+  Value ValueOf(int v) const;
   // The blocks whose estimates the last AddStep changed: [first_changed(), steps()).
   int first_changed() const { return first_changed_; }
   // The newest block's marginal information (6r-square, local coordinates [δ_t; δ_R] per node)
@@ -119,18 +168,18 @@ class IncrementalChain {
   // An edge between blocks t − 1 and t, linearized at θ: its Hessian blocks and gradient at the
   // (t − 1)-end (prev) and the t-end (cur), in local coordinates.
   struct CrossEdge {
-    CostEdge edge;
+    Edge edge;
     int prev = 0, cur = 0;  // local node of each end
     bool prev_is_u = true;  // edge.u is the (t − 1)-end
     Mat66 H_prev = Mat66::Zero(), H_cur = Mat66::Zero(), H_cur_prev = Mat66::Zero();
     Vec6 g_prev = Vec6::Zero(), g_cur = Vec6::Zero();
   };
   struct Block {
-    std::vector<SE3> theta;          // linearization points
-    std::vector<SE3> x;              // the estimate θ ⊕ δ
+    std::vector<Value> theta;        // linearization points
+    std::vector<Value> x;            // the estimate θ ⊕ δ
     Eigen::VectorXd delta;           // the Gauss–Newton step from θ
     Eigen::VectorXd next_used;       // δ_{t+1} when δ_t was last solved
-    std::vector<CostEdge> own;       // edges within block t or to a fixed frame
+    std::vector<Edge> own;           // edges within block t or to a fixed frame
     std::vector<CrossEdge> cross;    // edges from block t − 1
     Eigen::MatrixXd U;               // own edges' H at θ
     Eigen::VectorXd u;               // own edges' g at θ
@@ -140,24 +189,10 @@ class IncrementalChain {
     Eigen::VectorXd a;               // a_t
     bool exact = false;              // own and cross edges linearized with their exact Hessians
   };
-  // Per-block sums at the estimate, kept in a binary tree of partial sums so that updating one
-  // block and reading the total cost O(log k) and never drift: the cost of block t's own and
-  // cross edges with its rounding bound (cost.h), and ‖grad f‖² over its nodes.
-  struct Sums {
-    double cost = 0, cost_rounding = 0, grad_sq = 0;
-  };
-  class SumTree {
-   public:
-    void Set(int i, const Sums& s);
-    Sums Total() const { return tree_.size() > 1 ? tree_[1] : Sums{}; }
+  using Sums = incremental_detail::Sums;
 
-   private:
-    int capacity_ = 0;
-    std::vector<Sums> tree_;  // node n holds the sum of 2n and 2n + 1; leaves from capacity_
-  };
-
-  const SE3& Theta(int v) const { return blocks_[v / r_].theta[v % r_]; }
-  const SE3& X(int v) const { return blocks_[v / r_].x[v % r_]; }
+  const Value& Theta(int v) const { return blocks_[v / r_].theta[v % r_]; }
+  const Value& X(int v) const { return blocks_[v / r_].x[v % r_]; }
   // Block t's cross edges at θ and, with `own`, U_t and u_t (exact: see Block).
   void Linearize(int t, bool own = true);
   // Blocks from..newest; false if a block's A_t is not positive definite.
@@ -186,10 +221,40 @@ class IncrementalChain {
   int damped_from_ = kNoneDamped;    // the oldest block whose factor is damped
   std::vector<Block> blocks_;
   Eigen::MatrixXd newest_information_;
-  SumTree sums_;
+  incremental_detail::SumTree sums_;
   std::vector<int> exact_blocks_;  // blocks linearized with exact Hessians
   int first_changed_ = 0;
   IncrementalStats stats_;
 };
+
+using IncrementalChain = IncrementalChainT<RpgoChainModel>;      // rpgo's
+using EpgoIncrementalChain = IncrementalChainT<EpgoChainModel>;  // epgo's
+
+// Step graph.step() of an estimator of G(k) (rpgo, epgo) on its chain, whose variable v is the
+// graph's node v + 1 (node 0 is grounded): the edges from old_edges on, made the chain's by
+// to_edge(edge, u, v), and `warm`, the new nodes' start values by robot. Then AddStep, and the
+// changed estimates copied to *values (aligned with the graph's nodes).
+template <class Chain, class ToEdge>
+SolveSummary AddGraphStep(Chain& chain, const MeasurementGraph& graph, std::size_t old_edges,
+                          const std::map<int, typename Chain::Value>& warm, ToEdge to_edge,
+                          const IncrementalOptions& options, std::vector<typename Chain::Value>* values) {
+  const int k = graph.step();
+  const int r = chain.block_nodes();
+  auto var = [&](PoseId id) { return id.robot == 0 ? kGroundedIndex : graph.IndexOf(id) - 1; };
+  std::vector<typename Chain::Edge> edges;
+  for (std::size_t e = old_edges; e < graph.edges().size(); ++e) {
+    const Edge& edge = graph.edges()[e];
+    edges.push_back(to_edge(edge, var(edge.from), var(edge.to)));
+  }
+  std::vector<typename Chain::Value> start;
+  int i = 0;
+  for (const auto& [robot, x] : warm) {
+    MRLOC_CHECK(var({robot, k}) == k * r + i++, "node order of step " << k);
+    start.push_back(x);
+  }
+  const SolveSummary s = chain.AddStep(start, edges, options);
+  for (int v = chain.first_changed() * r; v < (k + 1) * r; ++v) (*values)[v + 1] = chain.ValueOf(v);
+  return s;
+}
 
 }  // namespace mrloc

@@ -3,7 +3,8 @@
 // gradient and cost it keeps per block equal those of the whole graph evaluated from scratch; the
 // newest block's covariance equals H⁻¹'s; noise-free sets recovered exactly; bad edges refused;
 // on 100 steps of MR.CLAM Dataset 7, where G(k) is not convex, it converges at every step to a
-// cost no higher than LM's.
+// cost no higher than LM's. epgo's chain (the same template over EPGO's cost): the full re-solve's
+// estimates and costs, its kept sums, and LM's function-tolerance stops on Dataset 7.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,6 +15,7 @@
 #include "datasets/io/measurement_io.h"
 #include "datasets/sim/simulator.h"
 #include "estimate/common/error.h"
+#include "estimate/estimators/epgo.h"
 #include "estimate/estimators/rpgo.h"
 #include "estimate/graph/linearization.h"
 #include "estimate/graph/project.h"
@@ -34,16 +36,14 @@ double Worst(const SE3& a, const SE3& b) {
   return std::max((a.translation() - b.translation()).norm(), SO3::Distance(a.rotation(), b.rotation()));
 }
 
-// Every step's estimate (the newest nodes of the minimizer of G(k)) equals the full LM re-solve's,
-// on every type (2 seeds), unit-weighted and weighted, and on the committed sets (the MR.CLAM
-// excerpt's real bearings and distances with its landmark sightings). Both stop at ε = 1e-10, so
-// they differ by about ε/λ_min(H); worst seen 2.9e-9. Weighted, the newest covariances agree too.
-TEST(RpgoIncremental, EqualsTheFullReSolveAtEveryStep) {
-  struct Case {
-    std::string name;
-    MeasurementSet set;
-    Weighting weighting = Weighting::kUnit;
-  };
+// Every type (2 seeds), unit-weighted and weighted, and the committed sets (the MR.CLAM excerpt's
+// real bearings and distances with its landmark sightings), unit-weighted.
+struct Case {
+  std::string name;
+  MeasurementSet set;
+  Weighting weighting = Weighting::kUnit;
+};
+std::vector<Case> Cases() {
   std::vector<Case> cases;
   for (std::uint64_t seed : {1u, 2u}) {
     for (MeasurementType type : kAllMeasurementTypes) {
@@ -57,6 +57,15 @@ TEST(RpgoIncremental, EqualsTheFullReSolveAtEveryStep) {
   for (const std::string rel : {"tiny", "golden/sets/pose", "golden/sets/bearing", "golden/sets/distance",
                                 "golden/sets/mrclam"})
     cases.push_back({rel, ReadMeasurementSet(test::TestData(rel)), Weighting::kUnit});
+  return cases;
+}
+
+// Every step's estimate (the newest nodes of the minimizer of G(k)) equals the full LM re-solve's,
+// on every type (2 seeds), unit-weighted and weighted, and on the committed sets (the MR.CLAM
+// excerpt's real bearings and distances with its landmark sightings). Both stop at ε = 1e-10, so
+// they differ by about ε/λ_min(H); worst seen 2.9e-9. Weighted, the newest covariances agree too.
+TEST(RpgoIncremental, EqualsTheFullReSolveAtEveryStep) {
+  const std::vector<Case> cases = Cases();
   for (const auto& [name, set, weighting] : cases) {
     RpgoOptions full, inc;
     full.epsilon = inc.epsilon = 1e-10;
@@ -82,6 +91,109 @@ TEST(RpgoIncremental, EqualsTheFullReSolveAtEveryStep) {
         EXPECT_LT((P - rb.covariances.at(id)).norm(), 1e-6 * P.norm()) << name << " k " << id.k;
     }
   }
+}
+
+// epgo's solver: incremental, the same chain over EPGO's quaternion cost (epgo_cost.h): every
+// step's estimate equals the full LM re-solve's, on every type (2 seeds), unit-weighted and
+// weighted, and on the committed sets, at every step where LM reaches ε = 1e-10 (its function
+// tolerance off). Elsewhere (511 of 1,080 steps) LM stops at no progress, short of ε at its
+// rounding floor (unit weights: ‖grad f‖ up to 9e-9, 1.2e-7 from the chain's estimate, whose
+// ‖grad f‖ stays below 1e-9); the costs agree at every step.
+TEST(EpgoIncremental, EqualsTheFullReSolveAtEveryStep) {
+  const std::vector<Case> cases = Cases();
+  double worst = 0;
+  int lm_short = 0;
+  for (const auto& [name, set, weighting] : cases) {
+    EpgoOptions full, inc;
+    full.solver.epsilon = inc.solver.epsilon = 1e-10;
+    full.solver.function_tolerance = inc.solver.function_tolerance = 0;  // off
+    full.solver.max_iterations = 1000;
+    full.weighting = inc.weighting = weighting;
+    full.known_prior_sigma = inc.known_prior_sigma = 1e-3;  // as rpgo's test above
+    inc.method = EpgoSolver::kIncremental;
+    Epgo a(full), b(inc);
+    const RunResult ra = RunEstimator(a, set), rb = RunEstimator(b, set);
+    ASSERT_EQ(ra.estimates.size(), rb.estimates.size()) << name;
+    ASSERT_EQ(ra.steps.size(), rb.steps.size()) << name;
+    for (std::size_t k = 0; k < rb.steps.size(); ++k) {
+      const SolveSummary &sa = ra.steps[k].solves.at(0), &sb = rb.steps[k].solves.at(0);
+      EXPECT_TRUE(sb.termination == Termination::kGradientTolerance || sb.termination == Termination::kStepTolerance)
+          << name << " k " << k << ": " << ToString(sb.termination);
+      // Weighted, the 1e6 weights put ‖grad f‖ at a step of β near 1e-6: the chain stops on β there.
+      if (weighting == Weighting::kUnit) {
+        EXPECT_LT(sb.final_gradient_norm, 1e-9) << name << " k " << k;
+      }
+      EXPECT_NEAR(sb.final_cost, sa.final_cost, 1e-9 * (1 + sa.final_cost)) << name << " k " << k;
+      if (sa.termination != Termination::kGradientTolerance) {
+        ++lm_short;
+        continue;
+      }
+      for (const auto& [id, T] : ra.estimates)
+        if (id.k == static_cast<int>(k)) worst = std::max(worst, Worst(T, rb.estimates.at(id)));
+    }
+  }
+  EXPECT_LT(worst, 5e-8);  // seen 2.0e-8: ε/λ_min(H), EPGO's rotation curvature a quarter of rpgo's
+  EXPECT_LT(lm_short, 600);  // of 1,080 steps; seen 511
+  std::printf("worst difference from LM where LM reached ε: %.2g; LM short of ε at %d steps\n", worst, lm_short);
+}
+
+// The cost and ‖grad f‖ kept per block equal EPGO's cost of the whole G(k) evaluated from scratch
+// (the sign rule applied at the warm start, where the chain applies it), and its gradient by
+// central differences of Plus at epgo's values.
+TEST(EpgoIncremental, KeptCostAndGradientEqualAFreshEvaluation) {
+  const MeasurementSet set = Sim(3, 30, 5);
+  const auto steps = set.RowsByStep();
+  EpgoOptions o;
+  o.method = EpgoSolver::kIncremental;
+  Epgo epgo(o);
+  epgo.Reset({set.initial, set.initial_cov});
+  for (int k = 0; k < static_cast<int>(steps.size()); ++k) {
+    const SolveSummary s = epgo.Step({k, steps[k]}).solves.at(0);
+    EpgoGraphCost g = BuildEpgoCost(epgo.graph(), o.Cost());
+    std::vector<QuatPose> x(epgo.values().begin() + 1, epgo.values().end());  // node u is variable u − 1
+    g.cost.AlignSigns(x);
+    const double f = g.cost.Cost(x);
+    EXPECT_NEAR(s.final_cost, f, 1e-12 * (1 + f)) << "k " << k;
+    double grad_sq = 0;
+    const double h = 1e-6;
+    for (std::size_t v = 0; v < x.size(); ++v) {
+      for (int j = 0; j < 6; ++j) {
+        std::vector<QuatPose> plus = x, minus = x;
+        plus[v] = Plus(x[v], h * Vec6::Unit(j));
+        minus[v] = Plus(x[v], -h * Vec6::Unit(j));
+        const double d = (g.cost.Cost(plus) - g.cost.Cost(minus)) / (2 * h);
+        grad_sq += d * d;
+      }
+    }
+    EXPECT_NEAR(s.final_gradient_norm, std::sqrt(grad_sq), 1e-6) << "k " << k;
+    EXPECT_GE(s.initial_cost, s.final_cost - 1e-15) << "k " << k;
+  }
+}
+
+// With epgo's defaults (function tolerance 1e-12 for both) on the first 100 steps of MR.CLAM
+// Dataset 7 (tests/data/mrclam7_k100, landmarks gated at 0.5 rad): the chain stops as LM does, on
+// the function tolerance (or ε), at every step, at LM's cost to 1e-10 relative and within 1e-4
+// of its estimates. Without the function tolerance the chain runs to max_iterations there.
+TEST(EpgoIncremental, StopsAsLmDoesOnDataset7) {
+  const MeasurementSet set = ReadMeasurementSet(test::TestData("mrclam7_k100"));
+  EpgoOptions full, inc;
+  full.landmark_gate = inc.landmark_gate = 0.5;
+  inc.method = EpgoSolver::kIncremental;
+  Epgo a(full), b(inc);
+  const RunResult ra = RunEstimator(a, set), rb = RunEstimator(b, set);
+  ASSERT_EQ(rb.steps.size(), 100u);
+  double worst_cost = 0, worst = 0;
+  for (std::size_t k = 0; k < rb.steps.size(); ++k) {
+    const SolveSummary &sa = ra.steps[k].solves.at(0), &sb = rb.steps[k].solves.at(0);
+    EXPECT_TRUE(sb.termination == Termination::kFunctionTolerance ||
+                sb.termination == Termination::kGradientTolerance)
+        << "k " << k << ": " << ToString(sb.termination);
+    worst_cost = std::max(worst_cost, std::abs(sb.final_cost - sa.final_cost) / (1 + sa.final_cost));
+  }
+  for (const auto& [id, T] : ra.estimates) worst = std::max(worst, Worst(T, rb.estimates.at(id)));
+  std::printf("worst relative cost difference %.2g, estimate difference %.2g\n", worst_cost, worst);
+  EXPECT_LT(worst_cost, 1e-10);  // seen 1.7e-13
+  EXPECT_LT(worst, 1e-4);        // seen 3.4e-6: both stop short of ε on a flat G(k)
 }
 
 // The first 100 steps of MR.CLAM Dataset 7 (5 robots, real bearings and distances, 1,071 landmark
@@ -168,7 +280,7 @@ TEST(IncrementalChain, RecoversANoiseFreeGraphFromAFarStart) {
     }
     double worst = 0;
     for (int v = 0; v < 3 * (set.LastStep() + 1); ++v)
-      worst = std::max(worst, Worst(chain.Value(v), set.truth->at(graph.nodes()[v + 1])));
+      worst = std::max(worst, Worst(chain.ValueOf(v), set.truth->at(graph.nodes()[v + 1])));
     EXPECT_LT(worst, 1e-7) << ToString(type);
   }
 }

@@ -119,31 +119,37 @@ TEST(Cli, DrpgoWritesChannelCountsAndConvergenceSummary) {
   EXPECT_EQ(ReadPoseTable(tmp / "d.csv").size(), 3u * 21u);
 }
 
-// rpgo's solver: incremental through the binary: the estimates equal the default solver's to the
-// 1e-8 of tests/estimate/test_incremental_chain.cpp, the values in effect list its thresholds,
-// and a bad threshold is a usage error naming the key.
-TEST(Cli, RpgoIncrementalEqualsTheDefaultSolver) {
+// rpgo's and epgo's solver: incremental through the binary: the estimates equal the default
+// solver's to the tolerances of tests/estimate/test_incremental_chain.cpp (epgo's LM stops at
+// its rounding floor, up to 1.2e-7 away), the values in effect list its thresholds, and a bad
+// threshold or an option it cannot serve is a usage error naming the key.
+TEST(Cli, IncrementalSolverEqualsTheDefaultSolver) {
   test::TempDir tmp;
   test::WriteSimulatedSet(tmp / "set", 3, 30, 6);
-  test::WriteText(tmp / "lm.yaml", "rpgo:\n  epsilon: 1e-10\n");
-  test::WriteText(tmp / "inc.yaml", "rpgo:\n  epsilon: 1e-10\n  solver: incremental\n");
-  for (const char* c : {"lm", "inc"}) {
-    const auto r = RunMrloc("estimate " + Q(tmp / "set") + " --estimator rpgo --config " +
-                            Q(tmp / (std::string(c) + ".yaml")) + " --out " + Q(tmp / (std::string(c) + ".csv")));
-    ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const std::string est : {"rpgo", "epgo"}) {
+    test::WriteText(tmp / "lm.yaml", est + ":\n  epsilon: 1e-10\n");
+    test::WriteText(tmp / "inc.yaml", est + ":\n  epsilon: 1e-10\n  solver: incremental\n");
+    for (const char* c : {"lm", "inc"}) {
+      const auto r = RunMrloc("estimate " + Q(tmp / "set") + " --estimator " + est + " --config " +
+                              Q(tmp / (std::string(c) + ".yaml")) + " --out " + Q(tmp / (std::string(c) + ".csv")));
+      ASSERT_EQ(r.exit_code, 0) << est << ": " << r.err;
+    }
+    const PoseTable lm = ReadPoseTable(tmp / "lm.csv"), inc = ReadPoseTable(tmp / "inc.csv");
+    ASSERT_EQ(lm.size(), 3u * 31u) << est;
+    ASSERT_EQ(inc.size(), lm.size()) << est;
+    const double tol = est == "rpgo" ? 1e-8 : 5e-7;
+    for (const auto& [id, T] : lm) EXPECT_TRUE(inc.at(id).IsApprox(T, tol)) << est << " " << id.k << " " << id.robot;
+    const std::string summary = test::ReadText(tmp / "inc.summary.yaml");
+    EXPECT_NE(summary.find("    solver: incremental\n"), std::string::npos) << summary;
+    EXPECT_NE(summary.find("    relinearize_threshold: 1e-09\n"), std::string::npos) << summary;
+    for (const std::string key : {"relinearize_threshold: 0", "pcm: 0.99"}) {
+      test::WriteText(tmp / "bad.yaml", est + ":\n  solver: incremental\n  " + key + "\n");
+      const auto bad = RunMrloc("estimate " + Q(tmp / "set") + " --estimator " + est + " --config " +
+                                Q(tmp / "bad.yaml") + " --out " + Q(tmp / "bad.csv"));
+      EXPECT_EQ(bad.exit_code, 2) << est << " " << key;
+      EXPECT_NE(bad.err.find(key.substr(0, key.find(':'))), std::string::npos) << bad.err;
+    }
   }
-  const PoseTable lm = ReadPoseTable(tmp / "lm.csv"), inc = ReadPoseTable(tmp / "inc.csv");
-  ASSERT_EQ(lm.size(), 3u * 31u);
-  ASSERT_EQ(inc.size(), lm.size());
-  for (const auto& [id, T] : lm) EXPECT_TRUE(inc.at(id).IsApprox(T, 1e-8)) << id.k << " " << id.robot;
-  const std::string summary = test::ReadText(tmp / "inc.summary.yaml");
-  EXPECT_NE(summary.find("    solver: incremental\n"), std::string::npos) << summary;
-  EXPECT_NE(summary.find("    relinearize_threshold: 1e-09\n"), std::string::npos) << summary;
-  test::WriteText(tmp / "bad.yaml", "rpgo:\n  solver: incremental\n  relinearize_threshold: 0\n");
-  const auto bad = RunMrloc("estimate " + Q(tmp / "set") + " --estimator rpgo --config " + Q(tmp / "bad.yaml") +
-                            " --out " + Q(tmp / "bad.csv"));
-  EXPECT_EQ(bad.exit_code, 2);
-  EXPECT_NE(bad.err.find("relinearize_threshold"), std::string::npos) << bad.err;
 }
 
 TEST(Cli, SimulateIsReproduciblePerTrial) {

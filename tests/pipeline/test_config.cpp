@@ -160,8 +160,12 @@ class Perturber final : public FieldVisitor {
   void Field(const char* key, std::string& v) override { v += "x"; Put(key, v); }
   void Field(const char* key, std::vector<std::string>& v) override { v.push_back("x"); Put(key, "[...]"); }
   void Field(const char* key, std::vector<int>& v) override { v.push_back(1); Put(key, "[...]"); }
+  // Not "incremental": it refuses pcm and robust losses, which are perturbed too (epgo's solver
+  // then stays levenberg_marquardt; test_incremental_chain.cpp runs it, test_cli.cpp its keys).
   void Choice(const char* key, int* index, std::span<const std::string_view> names) override {
-    *index = (*index + 1) % static_cast<int>(names.size());
+    const int n = static_cast<int>(names.size());
+    *index = (*index + 1) % n;
+    if (names[*index] == "incremental") *index = (*index + 1) % n;
     Put(key, std::string(names[*index]));
   }
   // "key: value" per field, in order.
