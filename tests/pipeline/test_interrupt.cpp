@@ -135,11 +135,13 @@ std::vector<std::string> WithOut(std::vector<std::string> args, const fs::path& 
 // The trials of the batch scenarios.
 constexpr int kTrials = 5;
 
-// Inputs shared by the scenarios: a simulate config and kTrials trials of it.
+// Inputs shared by the scenarios: a simulate config and kTrials trials of it, simulated on first
+// use (Simulated()), not when the scenarios are listed: every process of this binary lists them.
 struct Inputs {
   TempDir dir;
   fs::path config = dir / "study.yaml";
   fs::path trials = dir / "sim";
+  bool simulated = false;
   Inputs() {
     WriteText(config, R"(study:
   title: "interruption"
@@ -160,6 +162,10 @@ simulate:
 drpgo:
   epsilon: 1e-8
 )");
+  }
+  void Simulate() {
+    if (simulated) return;
+    simulated = true;
     const int status = WaitFor(Spawn({"simulate", "--config", config.string(), "--trials", std::to_string(kTrials), "--out",
                                       trials.string()},
                                      dir / "sim.log"));
@@ -173,8 +179,12 @@ drpgo:
 };
 
 Inputs& Shared() {
-  static Inputs* in = new Inputs;
-  return *in;
+  static Inputs in;  // its directory is removed at exit
+  return in;
+}
+const Inputs& Simulated() {
+  Shared().Simulate();
+  return Shared();
 }
 
 std::vector<Scenario> Scenarios() {
@@ -198,6 +208,7 @@ class Interrupted : public ::testing::TestWithParam<int> {};
 // Killed with SIGKILL 3 times, at uniform random times over an uninterrupted run's length, then run
 // to the end: the bytes of an uninterrupted run, no temporary left, every run done once.
 TEST_P(Interrupted, SigkillAtRandomPointsThenRerunWritesTheUninterruptedBytes) {
+  Simulated();
   const Scenario s = Scenarios()[GetParam()];
   TempDir tmp;
   const double seconds = RunToEnd(WithOut(s.args, tmp / "ref"), tmp / "ref.log");
@@ -223,6 +234,7 @@ TEST_P(Interrupted, SigkillAtRandomPointsThenRerunWritesTheUninterruptedBytes) {
 // the end: the same as above. This is the test that fails when writes are not atomic: the killed
 // write's half file is then taken as done.
 TEST_P(Interrupted, SigkillInTheMiddleOfAWriteThenRerunWritesTheUninterruptedBytes) {
+  Simulated();
   const Scenario s = Scenarios()[GetParam()];
   TempDir tmp;
   RunToEnd(WithOut(s.args, tmp / "ref"), tmp / "ref.log");
@@ -242,6 +254,7 @@ TEST_P(Interrupted, SigkillInTheMiddleOfAWriteThenRerunWritesTheUninterruptedByt
 
 // Ctrl-C: status 130, one line naming the interrupt, no temporary; the rerun completes the output.
 TEST_P(Interrupted, SigintStopsWithOneLineAndStatus130) {
+  Simulated();
   const Scenario s = Scenarios()[GetParam()];
   TempDir tmp;
   const double seconds = RunToEnd(WithOut(s.args, tmp / "ref"), tmp / "ref.log");
@@ -281,7 +294,7 @@ INSTANTIATE_TEST_SUITE_P(Commands, Interrupted, ::testing::Range(0, 4),
 // A changed option reruns exactly the runs of that estimator; a changed trial exactly that trial's
 // runs; and each time the outputs equal a fresh batch's.
 TEST(ChangedInput, BatchRerunsExactlyWhatDependsOnIt) {
-  const Inputs& in = Shared();
+  const Inputs& in = Simulated();
   TempDir tmp;
   const fs::path trials = tmp / "trials";
   test::CopyDir(in.trials, trials);
