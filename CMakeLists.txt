@@ -17,19 +17,32 @@ option(MRLOC_SANITIZE "Build everything with AddressSanitizer and UndefinedBehav
 option(MRLOC_BUILD_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
 option(MRLOC_WITH_MPI "Spread batch and reproduce over the ranks of mpirun when MPI is found" ON)
 
+# ccache when installed (not required): a rebuild of unchanged units takes no compile time.
+find_program(MRLOC_CCACHE ccache)
+if(MRLOC_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${MRLOC_CCACHE})
+endif()
+# Only the shared libraries a binary uses (GCC on Debian does this by default, clang does not:
+# without it every sanitized test process loaded MRPT's 300 libraries, 0.45 s a test).
+add_link_options(LINKER:--as-needed)
+
 # The sanitizer build (preset `sanitize`, docs/testing.md): every error aborts the test that hit it.
 if(MRLOC_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
 endif()
-# libFuzzer's coverage instrumentation for the library code the fuzz targets reach; the targets
-# themselves link -fsanitize=fuzzer (tests/fuzz/CMakeLists.txt).
-if(MRLOC_BUILD_FUZZ)
-  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-    message(FATAL_ERROR "MRLOC_BUILD_FUZZ needs clang (preset `sanitize` uses clang++-14)")
-  endif()
-  add_compile_options(-fsanitize=fuzzer-no-link)
+if(MRLOC_BUILD_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "MRLOC_BUILD_FUZZ needs clang (preset `sanitize` uses clang++-14)")
 endif()
+# mrloc_fuzz_coverage(source...): libFuzzer's coverage instrumentation for these sources of the
+# calling directory's targets: the readers the fuzz targets reach (tests/fuzz/CMakeLists.txt),
+# and only them. Instrumenting every unit made the numeric code the unit tests run 3x slower under
+# the sanitizers and guided the fuzzer no better.
+function(mrloc_fuzz_coverage)
+  if(MRLOC_BUILD_FUZZ)
+    set_property(SOURCE ${ARGN} APPEND PROPERTY COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+  endif()
+endfunction()
 
 # Dependencies: Debian 12 packages (scripts/install-deps.sh). Link through imported targets only,
 # so that third-party headers are system includes and do not warn.

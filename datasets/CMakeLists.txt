@@ -21,3 +21,6 @@ add_library(mrloc_datasets
 add_library(mrloc::datasets ALIAS mrloc_datasets)
 target_link_libraries(mrloc_datasets PUBLIC mrloc::estimate mrloc::detect mrloc::calib opencv_core
                       PRIVATE opencv_imgproc opencv_calib3d opencv_imgcodecs mrloc_warnings)
+mrloc_fuzz_coverage(io/covariance_io.cpp io/csv.cpp io/g2o_io.cpp io/trajectory_io.cpp io/image_list.cpp
+                    io/measurement_io.cpp io/outlier_io.cpp io/truth.cpp odometry/diff_drive.cpp
+                    adapters/mrclam.cpp adapters/mrclam_table.cpp)

@@ -40,3 +40,5 @@ add_library(mrloc_estimate
 add_library(mrloc::estimate ALIAS mrloc_estimate)
 target_include_directories(mrloc_estimate PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mrloc_estimate PUBLIC Eigen3::Eigen PRIVATE mrloc_warnings mrpt::graphslam)
+# What the fuzz targets reach: the option fields of every config section, and a read set's checks.
+mrloc_fuzz_coverage(common/fields.cpp graph/measurement_set.cpp registry.cpp)

@@ -12,6 +12,7 @@ endif()
 target_link_libraries(mrloc_pipeline
   PUBLIC mrloc::estimate mrloc::evaluate mrloc::datasets mrloc::calib mrloc::detect
   PRIVATE yaml-cpp opencv_imgcodecs mrloc_warnings)
+mrloc_fuzz_coverage(config.cpp run_config.cpp yaml_fields.cpp)
 
 add_executable(mrloc main.cpp interrupt.cpp)
 target_link_libraries(mrloc PRIVATE mrloc::pipeline CLI11::CLI11 mrloc_warnings)

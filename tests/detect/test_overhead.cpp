@@ -61,7 +61,9 @@ std::vector<TagObservation> Observe(const cv::Mat& img, const Undistorter& und) 
   return obs;
 }
 
-TEST(Overhead, CalibrateThenGroundTruth) {
+// Study (rendered images end to end): protects against a wrong overhead pose or a planar truth
+// off by the apriltag half-pixel convention.
+TEST(OverheadStudy, CalibrateThenGroundTruth) {
   const Scene s = MakeScene();
   TagFamily family("tag36h11");
   Undistorter und(s.cam);

@@ -69,7 +69,9 @@ TEST(TargetPose, NoiseFreeRecovery) {
 
 // The acceptance test of the issue: 640×480, f = 600 px, a 0.16 m tag at 0.5–4 m, viewing angles
 // up to 60°, pixel noise σ = 2 grey levels. Then T_{B_i B_j} through the extrinsics.
-TEST(TargetPose, RelativePoseAccuracy) {
+// Study (hundreds of renders): protects against a target pose or extrinsic chain outside the
+// issue's bounds of 1 % and 1°.
+TEST(TargetPoseStudy, RelativePoseAccuracy) {
   const PinholeCamera cam = test::Camera640();
   Renderer renderer(cam);
   Undistorter und(cam);
@@ -142,7 +144,9 @@ TEST(TargetPose, RelativePoseAccuracy) {
 // Predicted covariance (from each frame's own edge residuals) against the empirical one over noise
 // draws (σ = 8 grey levels, blur 0.8 px, where noise dominates the render's own edge error): the
 // mean NEES ξᵀΣ⁻¹ξ is near 6 (the dimension) and each variance within a factor 2.
-TEST(TargetPose, CovarianceMatchesEmpirical) {
+// Study (Monte Carlo over renders): protects against a predicted detection covariance that is
+// over- or under-confident.
+TEST(TargetPoseStudy, CovarianceMatchesEmpirical) {
   const PinholeCamera cam = test::Camera640();
   Renderer renderer(cam);
   Undistorter und(cam);
@@ -315,7 +319,8 @@ namespace {
 
 // Darker, low-contrast, blurred and noisier images (and a distorted lens): still within the
 // issue's bounds of 1 % of the distance and 1°.
-TEST(TargetPose, BrightnessBlurAndDistortion) {
+// Study: protects against detection that holds only on clean, undistorted images.
+TEST(TargetPoseStudy, BrightnessBlurAndDistortion) {
   const PinholeCamera cam = test::Camera640(/*distorted=*/true);
   Renderer renderer(cam);
   Undistorter und(cam);

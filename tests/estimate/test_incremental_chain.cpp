@@ -43,29 +43,61 @@ struct Case {
   MeasurementSet set;
   Weighting weighting = Weighting::kUnit;
 };
-std::vector<Case> Cases() {
+// The size knob of the tests below (tests/CMakeLists.txt, "tiers"): the study size runs in
+// Release, the reduced size is a unit test that the sanitizer pass runs too.
+struct Size {
+  int seeds;            // simulated sets per type, each unit-weighted and weighted
+  int steps;            // steps of each simulated set
+  bool committed_sets;  // also tiny, the goldens' pose, bearing and distance sets and the MR.CLAM excerpt
+};
+void PrintTo(const Size& z, std::ostream* os) { *os << z.seeds << "x" << z.steps; }  // seeds x steps
+constexpr Size kStudySize{2, 40, true};
+constexpr Size kReducedSize{1, 12, false};
+
+std::vector<Case> Cases(const Size& z) {
   std::vector<Case> cases;
-  for (std::uint64_t seed : {1u, 2u}) {
+  for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(z.seeds); ++seed) {
     for (MeasurementType type : kAllMeasurementTypes) {
-      MeasurementSet set = Sim(4, 40, seed);
+      MeasurementSet set = Sim(4, z.steps, seed);
       if (type != MeasurementType::kPose) set = ProjectMeasurementSet(set, type);
       const std::string name = std::string(ToString(type)) + " seed " + std::to_string(seed);
       cases.push_back({name, set, Weighting::kUnit});
       cases.push_back({name + " weighted", set, Weighting::kCovariance});
     }
   }
-  for (const std::string rel : {"tiny", "golden/sets/pose", "golden/sets/bearing", "golden/sets/distance",
-                                "golden/sets/mrclam"})
-    cases.push_back({rel, ReadMeasurementSet(test::TestData(rel)), Weighting::kUnit});
+  const std::vector<std::string> committed = {"tiny", "golden/sets/pose", "golden/sets/bearing",
+                                              "golden/sets/distance", "golden/sets/mrclam"};
+  for (const std::string& rel : committed)
+    if (z.committed_sets || rel == "tiny") cases.push_back({rel, ReadMeasurementSet(test::TestData(rel)), Weighting::kUnit});
   return cases;
 }
+
+// The steps k < n of a set (Dataset 7's excerpt at a reduced size).
+MeasurementSet FirstSteps(MeasurementSet set, int n) {
+  const auto late = [n](const auto& row) { return row.k >= n; };
+  std::erase_if(set.inter_time, late);
+  std::erase_if(set.inter_robot, late);
+  std::erase_if(set.landmark_rows, late);
+  set.truth.reset();
+  set.outliers.reset();
+  return set;
+}
+
+class RpgoIncremental : public ::testing::TestWithParam<Size> {};
+class EpgoIncremental : public ::testing::TestWithParam<Size> {};
+INSTANTIATE_TEST_SUITE_P(Study, RpgoIncremental, ::testing::Values(kStudySize));
+INSTANTIATE_TEST_SUITE_P(Reduced, RpgoIncremental, ::testing::Values(kReducedSize));
+INSTANTIATE_TEST_SUITE_P(Study, EpgoIncremental, ::testing::Values(kStudySize));
+INSTANTIATE_TEST_SUITE_P(Reduced, EpgoIncremental, ::testing::Values(kReducedSize));
 
 // Every step's estimate (the newest nodes of the minimizer of G(k)) equals the full LM re-solve's,
 // on every type (2 seeds), unit-weighted and weighted, and on the committed sets (the MR.CLAM
 // excerpt's real bearings and distances with its landmark sightings). Both stop at ε = 1e-10, so
 // they differ by about ε/λ_min(H); worst seen 2.9e-9. Weighted, the newest covariances agree too.
-TEST(RpgoIncremental, EqualsTheFullReSolveAtEveryStep) {
-  const std::vector<Case> cases = Cases();
+// Protects against an incremental chain that drifts from the full re-solve (a stale block, a lost
+// edge, a wrong kept sum).
+TEST_P(RpgoIncremental, EqualsTheFullReSolveAtEveryStep) {
+  const std::vector<Case> cases = Cases(GetParam());
   for (const auto& [name, set, weighting] : cases) {
     RpgoOptions full, inc;
     full.epsilon = inc.epsilon = 1e-10;
@@ -99,10 +131,10 @@ TEST(RpgoIncremental, EqualsTheFullReSolveAtEveryStep) {
 // tolerance off). Elsewhere (511 of 1,080 steps) LM stops at no progress, short of ε at its
 // rounding floor (unit weights: ‖grad f‖ up to 9e-9, 1.2e-7 from the chain's estimate, whose
 // ‖grad f‖ stays below 1e-9); the costs agree at every step.
-TEST(EpgoIncremental, EqualsTheFullReSolveAtEveryStep) {
-  const std::vector<Case> cases = Cases();
+TEST_P(EpgoIncremental, EqualsTheFullReSolveAtEveryStep) {
+  const std::vector<Case> cases = Cases(GetParam());
   double worst = 0;
-  int lm_short = 0;
+  int lm_short = 0, steps = 0;
   for (const auto& [name, set, weighting] : cases) {
     EpgoOptions full, inc;
     full.solver.epsilon = inc.solver.epsilon = 1e-10;
@@ -115,7 +147,7 @@ TEST(EpgoIncremental, EqualsTheFullReSolveAtEveryStep) {
     const RunResult ra = RunEstimator(a, set), rb = RunEstimator(b, set);
     ASSERT_EQ(ra.estimates.size(), rb.estimates.size()) << name;
     ASSERT_EQ(ra.steps.size(), rb.steps.size()) << name;
-    for (std::size_t k = 0; k < rb.steps.size(); ++k) {
+    for (std::size_t k = 0; k < rb.steps.size(); ++k, ++steps) {
       const SolveSummary &sa = ra.steps[k].solves.at(0), &sb = rb.steps[k].solves.at(0);
       EXPECT_TRUE(sb.termination == Termination::kGradientTolerance || sb.termination == Termination::kStepTolerance)
           << name << " k " << k << ": " << ToString(sb.termination);
@@ -133,14 +165,14 @@ TEST(EpgoIncremental, EqualsTheFullReSolveAtEveryStep) {
     }
   }
   EXPECT_LT(worst, 5e-8);  // seen 2.0e-8: ε/λ_min(H), EPGO's rotation curvature a quarter of rpgo's
-  EXPECT_LT(lm_short, 600);  // of 1,080 steps; seen 511
+  EXPECT_LT(lm_short, 0.6 * steps);  // seen 511 of 1,080 steps at the study size
   std::printf("worst difference from LM where LM reached ε: %.2g; LM short of ε at %d steps\n", worst, lm_short);
 }
 
 // The cost and ‖grad f‖ kept per block equal EPGO's cost of the whole G(k) evaluated from scratch
 // (the sign rule applied at the warm start, where the chain applies it), and its gradient by
 // central differences of Plus at epgo's values.
-TEST(EpgoIncremental, KeptCostAndGradientEqualAFreshEvaluation) {
+TEST(EpgoIncrementalChain, KeptCostAndGradientEqualAFreshEvaluation) {
   const MeasurementSet set = Sim(3, 30, 5);
   const auto steps = set.RowsByStep();
   EpgoOptions o;
@@ -174,14 +206,21 @@ TEST(EpgoIncremental, KeptCostAndGradientEqualAFreshEvaluation) {
 // Dataset 7 (tests/data/mrclam7_k100, landmarks gated at 0.5 rad): the chain stops as LM does, on
 // the function tolerance (or ε), at every step, at LM's cost to 1e-10 relative and within 1e-4
 // of its estimates. Without the function tolerance the chain runs to max_iterations there.
-TEST(EpgoIncremental, StopsAsLmDoesOnDataset7) {
-  const MeasurementSet set = ReadMeasurementSet(test::TestData("mrclam7_k100"));
+// The size knob of the Dataset 7 tests: all 100 steps of the excerpt (study), or the first 35,
+// past the first stationary points at k = 31 (reduced, also under the sanitizers).
+class Dataset7 : public ::testing::TestWithParam<int> {};
+INSTANTIATE_TEST_SUITE_P(Study, Dataset7, ::testing::Values(100));
+INSTANTIATE_TEST_SUITE_P(Reduced, Dataset7, ::testing::Values(35));
+
+TEST_P(Dataset7, EpgoIncrementalStopsAsLmDoes) {
+  const int n = GetParam();
+  const MeasurementSet set = FirstSteps(ReadMeasurementSet(test::TestData("mrclam7_k100")), n);
   EpgoOptions full, inc;
   full.landmark_gate = inc.landmark_gate = 0.5;
   inc.method = EpgoSolver::kIncremental;
   Epgo a(full), b(inc);
   const RunResult ra = RunEstimator(a, set), rb = RunEstimator(b, set);
-  ASSERT_EQ(rb.steps.size(), 100u);
+  ASSERT_EQ(rb.steps.size(), static_cast<std::size_t>(n));
   double worst_cost = 0, worst = 0;
   for (std::size_t k = 0; k < rb.steps.size(); ++k) {
     const SolveSummary &sa = ra.steps[k].solves.at(0), &sb = rb.steps[k].solves.at(0);
@@ -203,17 +242,20 @@ TEST(EpgoIncremental, StopsAsLmDoesOnDataset7) {
 // that Gauss–Newton converges to and the damped exact Hessians leave. The chain converges at
 // every step (before the damping, step 31 ran out of rounds), its cost is never above LM's, and
 // where the two costs agree so do the estimates.
-TEST(RpgoIncremental, ConvergesOnEveryStepOfDataset7) {
-  const MeasurementSet set = ReadMeasurementSet(test::TestData("mrclam7_k100"));
+// Protects against the chain stopping at max_iterations or at a saddle point: before f2959f1's
+// damping it ran out of rounds at k = 31, which the reduced size (35 steps) includes.
+TEST_P(Dataset7, RpgoIncrementalConvergesOnEveryStep) {
+  const int n = GetParam();
+  const MeasurementSet set = FirstSteps(ReadMeasurementSet(test::TestData("mrclam7_k100")), n);
   RpgoOptions full, inc;
   full.epsilon = inc.epsilon = 1e-10;
   full.landmark_gate = inc.landmark_gate = 0.5;
   inc.solver = RpgoSolver::kIncremental;
   Rpgo a(full), b(inc);
   const RunResult ra = RunEstimator(a, set), rb = RunEstimator(b, set);
-  ASSERT_EQ(ra.steps.size(), 100u);
-  ASSERT_EQ(rb.steps.size(), 100u);
-  std::vector<bool> equal_cost(100, false);
+  ASSERT_EQ(ra.steps.size(), static_cast<std::size_t>(n));
+  ASSERT_EQ(rb.steps.size(), static_cast<std::size_t>(n));
+  std::vector<bool> equal_cost(static_cast<std::size_t>(n), false);
   for (std::size_t k = 0; k < rb.steps.size(); ++k) {
     const SolveSummary &sa = ra.steps[k].solves.at(0), &sb = rb.steps[k].solves.at(0);
     EXPECT_NE(sb.termination, Termination::kMaxIterations) << "k " << k;
@@ -226,15 +268,15 @@ TEST(RpgoIncremental, ConvergesOnEveryStepOfDataset7) {
   double worst = 0;
   for (const auto& [id, T] : ra.estimates)
     if (equal_cost.at(static_cast<std::size_t>(id.k))) worst = std::max(worst, Worst(T, rb.estimates.at(id)));
-  EXPECT_GE(equal, 39);
+  EXPECT_GE(equal, n == 100 ? 39 : 1);  // LM's stationary points above the chain's begin at k = 31
   EXPECT_LT(worst, 1e-8);
-  std::printf("steps with LM's cost: %ld of 100, worst difference there %.2g\n", equal, worst);
+  std::printf("steps with LM's cost: %ld of %d, worst difference there %.2g\n", equal, n, worst);
 }
 
 // The cost and ‖grad f‖ the chain keeps per block (a tree of partial sums updated only where the
 // estimate moved) equal those of the whole G(k) evaluated from scratch at rpgo's values, at every
 // step; the initial cost equals f at the warm start.
-TEST(RpgoIncremental, KeptCostAndGradientEqualAFreshEvaluation) {
+TEST(RpgoIncrementalChain, KeptCostAndGradientEqualAFreshEvaluation) {
   const MeasurementSet set = ProjectMeasurementSet(Sim(3, 60, 5), MeasurementType::kBearing);
   const auto steps = set.RowsByStep();
   RpgoOptions o;
@@ -308,7 +350,8 @@ TEST(IncrementalChain, RefusesEdgesItCannotChainAndSingularSteps) {
 // loop closure does: the blocks eliminated per step rise and fall with that period. Over the
 // third period they average no more than 1.5× the first's, while a full re-solve factors all
 // 5(k + 1) nodes at every LM iteration (bench/BM_RpgoIncrementalStep times it to k = 4,000).
-TEST(RpgoIncremental, WorkPerStepDoesNotGrowWithK) {
+// Study: protects against an incremental step whose work grows with k (a full re-solve in disguise).
+TEST(RpgoIncrementalStudy, WorkPerStepDoesNotGrowWithK) {
   const MeasurementSet set = Sim(5, 749, 1);
   const auto steps = set.RowsByStep();
   RpgoOptions o;

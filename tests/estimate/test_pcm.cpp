@@ -103,7 +103,8 @@ TEST(Pcm, LoopStatisticIsChiSquareOnInliers) {
 // of every pair are themselves consistent, which the test checks first: at the 0.999 quantile an
 // inlier pair exceeds the threshold now and then (seed 6 here; seed 2 with clang's floating
 // point), and then the largest consistent set rightly leaves one of them out.
-TEST(Pcm, FinalSetsAreThePlantedInliersAndRpgoEndsAtLeastSquaresOnThem) {
+// Study: protects against PCM's consistent set dropping inliers or keeping planted outliers.
+TEST(PcmStudy, FinalSetsAreThePlantedInliersAndRpgoEndsAtLeastSquaresOnThem) {
   const double threshold = ChiSquareQuantile(0.999, 6);
   int checked = 0;
   for (std::uint64_t seed = 1; seed <= 8; ++seed) {

@@ -106,7 +106,8 @@ TEST(Robust, GncEqualsThePlainSolutionWithoutOutliers) {
 
 // With outliers, GNC-TLS rejects exactly the planted rows, and its estimates are least squares on
 // the inliers: those of the plain solver on the set without the outlier rows.
-TEST(Robust, GncRejectsThePlantedRowsAndEqualsLeastSquaresOnTheInliers) {
+// Study: protects against GNC-TLS keeping an outlier or losing an inlier.
+TEST(RobustStudy, GncRejectsThePlantedRowsAndEqualsLeastSquaresOnTheInliers) {
   for (const auto& [type, seed] : {std::pair{MeasurementType::kPose, 1}, std::pair{MeasurementType::kPosition, 2}}) {
     {
       const MeasurementSet set = Simulate(Contaminated(0.3, type), static_cast<std::uint64_t>(seed));

@@ -123,7 +123,8 @@ TEST(RobustEpgo, GncEqualsThePlainSolutionWithoutOutliers) {
 // of the plain estimator on the inliers. depgo on pose rows only: a gross position row can turn a
 // robot by π in D-EPGO's plain local solve, where GNC starts (EPGO's rotation error is bounded,
 // epgo_cost.h; docs/estimators.md).
-TEST(RobustEpgo, GncRejectsThePlantedRowsAndEqualsLeastSquaresOnTheInliers) {
+// Study: protects against GNC-TLS over EPGO keeping an outlier or losing an inlier.
+TEST(RobustEpgoStudy, GncRejectsThePlantedRowsAndEqualsLeastSquaresOnTheInliers) {
   for (const auto& [type, seed] : {std::pair{MeasurementType::kPose, 1}, std::pair{MeasurementType::kPosition, 2}}) {
     const MeasurementSet set = Simulate(Contaminated(0.3, type), static_cast<std::uint64_t>(seed));
     ASSERT_GT(set.outliers->size(), 5u);

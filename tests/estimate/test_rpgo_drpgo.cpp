@@ -170,7 +170,8 @@ TEST(Drpgo, EveryLocalSolveMatchesAnIndependentRebuild) {
 // both at ε = 1e-10.
 // Each solve stops at ‖grad f‖ ≤ ε, so the two differ by about ε/λ_min(H) per solve, and the
 // chained priors carry it on.
-TEST(Drpgo, LevenbergMarquardtEqualsAlgorithm1OnEveryLocalGraph) {
+// Study: protects against D-RPGO's default LM local solver leaving Algorithm 1's minimizer.
+TEST(DrpgoStudy, LevenbergMarquardtEqualsAlgorithm1OnEveryLocalGraph) {
   std::vector<std::pair<std::string, MeasurementSet>> sets;
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     for (MeasurementType type : kAllMeasurementTypes) {
@@ -253,7 +254,9 @@ TEST(Drpgo, ChannelCountsAndFifteenNumbersPerNeighbour) {
   EXPECT_GT(total, 100);
 }
 
-TEST(RpgoDrpgo, BeatDeadReckoningOnFiveRobots) {
+// Study (Monte Carlo): protects against rpgo or drpgo doing no better than dead reckoning, the
+// papers' headline result (Knuth and Barooah 2013, Sec. 6).
+TEST(RpgoDrpgoStudy, BeatDeadReckoningOnFiveRobots) {
   // 20 trials of 5 robots with pose measurements: mean final position error over robots
   // (docs/estimators.md has the 200-step numbers).
   double e_dr = 0, e_rpgo = 0, e_drpgo = 0;

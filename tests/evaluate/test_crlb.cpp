@@ -134,7 +134,9 @@ TEST(Crlb, TwoRobotsMatchAnIndependentInformationMatrix) {
   }
 }
 
-TEST(Crlb, WeightedRpgoMeetsTheBoundAtLowNoiseAndIsConsistent) {
+// Study (Monte Carlo): protects against a covariance or CRLB that is off by a factor (NEES out of
+// its band) or an estimator whose error falls below the bound.
+TEST(CrlbStudy, WeightedRpgoMeetsTheBoundAtLowNoiseAndIsConsistent) {
   SimOptions o;
   o.robots = 3;
   o.steps = 20;

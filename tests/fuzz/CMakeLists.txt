@@ -5,6 +5,8 @@
 add_library(mrloc_fuzz_util STATIC fuzz_util.cpp)
 target_include_directories(mrloc_fuzz_util PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mrloc_fuzz_util PUBLIC mrloc::estimate PRIVATE mrloc_warnings)
+# The harnesses are instrumented for coverage like the readers they call (mrloc_fuzz_coverage).
+target_compile_options(mrloc_fuzz_util PUBLIC -fsanitize=fuzzer-no-link)
 
 set(MRLOC_FUZZ_TARGETS
   measurement_set=mrloc::datasets
@@ -29,6 +31,7 @@ foreach(entry IN LISTS MRLOC_FUZZ_TARGETS)
     add_test(NAME fuzz.${name}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_brief.sh $<TARGET_FILE:fuzz_${name}>
                      ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name} ${MRLOC_FUZZ_SECONDS})
-    set_tests_properties(fuzz.${name} PROPERTIES TIMEOUT 600 LABELS fuzz)
+    math(EXPR timeout "${MRLOC_FUZZ_SECONDS} + 100")  # the corpus replay, then the fuzzing
+    set_tests_properties(fuzz.${name} PROPERTIES TIMEOUT ${timeout} LABELS fuzz)
   endif()
 endforeach()

@@ -2,7 +2,7 @@
 generator: mrloc simulate
 path: zigzag
 robots: 5
-steps: 17  # k = 0..16: trial 11 of knuth2013-kappa-sweep at meas_kappa = 10, cut at k = 16 (Drpgo.LevenbergMarquardtEqualsAlgorithm1OnEveryLocalGraph)
+steps: 17  # k = 0..16: trial 11 of knuth2013-kappa-sweep at meas_kappa = 10, cut at k = 16 (DrpgoStudy.LevenbergMarquardtEqualsAlgorithm1OnEveryLocalGraph)
 dt: 1
 seed: 15466746614198067631
 type: pose
