@@ -48,7 +48,8 @@ struct Case {
 struct Size {
   int seeds;            // simulated sets per type, each unit-weighted and weighted
   int steps;            // steps of each simulated set
-  bool committed_sets;  // also tiny, the goldens' pose, bearing and distance sets and the MR.CLAM excerpt
+  bool committed_sets;  // also the goldens' pose, bearing and distance sets and the MR.CLAM excerpt
+                        // (tiny always)
 };
 void PrintTo(const Size& z, std::ostream* os) { *os << z.seeds << "x" << z.steps; }  // seeds x steps
 constexpr Size kStudySize{2, 40, true};
@@ -91,9 +92,10 @@ INSTANTIATE_TEST_SUITE_P(Study, EpgoIncremental, ::testing::Values(kStudySize));
 INSTANTIATE_TEST_SUITE_P(Reduced, EpgoIncremental, ::testing::Values(kReducedSize));
 
 // Every step's estimate (the newest nodes of the minimizer of G(k)) equals the full LM re-solve's,
-// on every type (2 seeds), unit-weighted and weighted, and on the committed sets (the MR.CLAM
-// excerpt's real bearings and distances with its landmark sightings). Both stop at ε = 1e-10, so
-// they differ by about ε/λ_min(H); worst seen 2.9e-9. Weighted, the newest covariances agree too.
+// on every type (2 seeds at the study size), unit-weighted and weighted, and on the committed sets
+// (the MR.CLAM excerpt's real bearings and distances with its landmark sightings). Both stop at
+// ε = 1e-10, so they differ by about ε/λ_min(H); worst seen 2.9e-9. Weighted, the newest
+// covariances agree too.
 // Protects against an incremental chain that drifts from the full re-solve (a stale block, a lost
 // edge, a wrong kept sum).
 TEST_P(RpgoIncremental, EqualsTheFullReSolveAtEveryStep) {
@@ -202,16 +204,16 @@ TEST(EpgoIncrementalChain, KeptCostAndGradientEqualAFreshEvaluation) {
   }
 }
 
-// With epgo's defaults (function tolerance 1e-12 for both) on the first 100 steps of MR.CLAM
-// Dataset 7 (tests/data/mrclam7_k100, landmarks gated at 0.5 rad): the chain stops as LM does, on
-// the function tolerance (or ε), at every step, at LM's cost to 1e-10 relative and within 1e-4
-// of its estimates. Without the function tolerance the chain runs to max_iterations there.
 // The size knob of the Dataset 7 tests: all 100 steps of the excerpt (study), or the first 35,
 // past the first stationary points at k = 31 (reduced, also under the sanitizers).
 class Dataset7 : public ::testing::TestWithParam<int> {};
 INSTANTIATE_TEST_SUITE_P(Study, Dataset7, ::testing::Values(100));
 INSTANTIATE_TEST_SUITE_P(Reduced, Dataset7, ::testing::Values(35));
 
+// With epgo's defaults (function tolerance 1e-12 for both) on the first 100 steps of MR.CLAM
+// Dataset 7 (tests/data/mrclam7_k100, landmarks gated at 0.5 rad): the chain stops as LM does, on
+// the function tolerance (or ε), at every step, at LM's cost to 1e-10 relative and within 1e-4
+// of its estimates. Without the function tolerance the chain runs to max_iterations there.
 TEST_P(Dataset7, EpgoIncrementalStopsAsLmDoes) {
   const int n = GetParam();
   const MeasurementSet set = FirstSteps(ReadMeasurementSet(test::TestData("mrclam7_k100")), n);

@@ -20,6 +20,7 @@ set(MRLOC_FUZZ_TARGETS
   mrclam=mrloc::datasets
   g2o=mrloc::datasets)
 set(MRLOC_FUZZ_SECONDS 20 CACHE STRING "Seconds each fuzz target runs under ctest")
+math(EXPR MRLOC_FUZZ_TIMEOUT "${MRLOC_FUZZ_SECONDS} + 100")  # the corpus replay, then the fuzzing
 foreach(entry IN LISTS MRLOC_FUZZ_TARGETS)
   string(REPLACE "=" ";" parts "${entry}")
   list(GET parts 0 name)
@@ -31,7 +32,6 @@ foreach(entry IN LISTS MRLOC_FUZZ_TARGETS)
     add_test(NAME fuzz.${name}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_brief.sh $<TARGET_FILE:fuzz_${name}>
                      ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name} ${MRLOC_FUZZ_SECONDS})
-    math(EXPR timeout "${MRLOC_FUZZ_SECONDS} + 100")  # the corpus replay, then the fuzzing
-    set_tests_properties(fuzz.${name} PROPERTIES TIMEOUT ${timeout} LABELS fuzz)
+    set_tests_properties(fuzz.${name} PROPERTIES TIMEOUT ${MRLOC_FUZZ_TIMEOUT} LABELS fuzz)
   endif()
 endforeach()
